@@ -26,7 +26,7 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff format --check scara_pin tests benchmarks
 
 urdf: $(STAMP)
-	$(PY) -m scara_pin.scara_urdf
+	$(VENV)/bin/scara-pin urdf
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache

@@ -15,9 +15,11 @@ import time
 import numpy as np
 
 import scara_pin as sp
-from scara_pin.controllers import ComputedTorqueController, TerminalSlidingController
-from scara_pin.simulation import hold, simulate
-from scara_pin.trajectories import JointSine
+from scara_pin.control.computed_torque import ComputedTorqueController
+from scara_pin.control.references import JointSine, hold
+from scara_pin.control.terminal_sliding import TerminalSlidingController
+from scara_pin.model import kinetic_energy, potential_energy
+from scara_pin.sim.simulate import simulate
 
 Q_MID = np.array([0.2, 1.5, 1.5, 0.0])
 
@@ -71,7 +73,7 @@ def main() -> None:
             dq = np.abs(res.q - ref.q).max()
             drift = ""
             if name == "free":
-                e = [sp.kinetic_energy(robot, q, v) + sp.potential_energy(robot, q) for q, v in zip(res.q, res.v)]
+                e = [kinetic_energy(robot, q, v) + potential_energy(robot, q) for q, v in zip(res.q, res.v)]
                 drift = f"{max(abs(x - e[0]) for x in e):.2e}"
             print(f"{name:5} {n:8d} {dq:18.2e} {drift:>17} {elapsed / base_time:10.2f}")
 

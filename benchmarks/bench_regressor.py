@@ -15,8 +15,11 @@ import unicodedata
 import numpy as np
 import pinocchio as pin
 
-from scara_pin import load_scara, paper
-from scara_pin import regressor as rg
+from scara_pin import load_scara
+from scara_pin.model import reduction as bp
+from scara_pin.model import regressor as rg
+from scara_pin.model import scara_regressor as sr
+from scara_pin.study import eq15
 
 
 def best_time(func, number: int, repeat: int = 7) -> float:
@@ -32,8 +35,8 @@ def main(argv=None) -> int:
 
     robot = load_scara()
     model, data = robot.model, robot.data
-    q, v, v_ref, a_ref = rg.random_sample(robot, np.random.default_rng(0))
-    base = rg.base_parameters(robot).expressed_in(paper.scara_grouping(robot), paper.COLUMNS)
+    q, v, v_ref, a_ref = bp.random_sample(robot, np.random.default_rng(0))
+    base = bp.base_parameters(robot).expressed_in(sr.scara_grouping(robot), sr.COLUMNS)
 
     cases = [
         ("pin.rnea (baseline)", lambda: pin.rnea(model, data, q, v, a_ref), n),
@@ -42,8 +45,8 @@ def main(argv=None) -> int:
             lambda: _reference(model, data, q, v, v_ref, a_ref),
             n,
         ),
-        ("paper.regressor (closed form, numpy)", lambda: paper.regressor(q, v, v_ref, a_ref), n),
-        ("paper.regressor_as_printed", lambda: paper.regressor_as_printed(q, v, v_ref, a_ref), n),
+        ("sr.regressor (closed form, numpy)", lambda: sr.regressor(q, v, v_ref, a_ref), n),
+        ("eq15.regressor_as_printed", lambda: eq15.regressor_as_printed(q, v, v_ref, a_ref), n),
         ("pin.computeJointTorqueRegressor", lambda: pin.computeJointTorqueRegressor(model, data, q, v, a_ref), n),
         ("torque_regressor (+ armature columns)", lambda: rg.torque_regressor(robot, q, v, a_ref), n),
         ("slotine_li_regressor, recursive", lambda: rg.slotine_li_regressor(robot, q, v, v_ref, a_ref), n // 10),
@@ -65,7 +68,7 @@ def main(argv=None) -> int:
     print(f"{'function'.ljust(width)}  {'µs/call':>9}  {'× rnea':>8}")
     for name, t in times:
         print(f"{name + ' ' * (width - _width(name))}  {t * 1e6:9.2f}  {t / baseline:8.1f}")
-    closed = dict(times)["paper.regressor (closed form, numpy)"]
+    closed = dict(times)["sr.regressor (closed form, numpy)"]
     pinoc = dict(times)["slotine_li_regressor, recursive → base (11 columns)"]
     print(f"\nPinocchio-based base regressor / closed form = {pinoc / closed:.1f}")
     return 0

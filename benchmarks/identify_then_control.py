@@ -2,7 +2,7 @@
 
 The plant is Table 1 with every parameter 35 % up (the reproduction's uncertainty case); CTC on
 the nominal model tracks a joint-space excitation (JointSine, 4 s, 1 ms); the base parameters
-are fitted by least squares (scara_pin.identification), with and without torque noise; CTC on
+are fitted by least squares (scara_pin.study.identification), with and without torque noise; CTC on
 the identified model then tracks the paper's circle. Prints relative errors and stationary
 Cartesian errors [m].
 
@@ -12,9 +12,9 @@ Run:  .venv/bin/python benchmarks/identify_then_control.py
 from __future__ import annotations
 
 import scara_pin as sp
-from scara_pin.identification import identify_scara, relative_errors
-from scara_pin.metrics import stationary_error
-from scara_pin.scenarios import PLUS_35
+from scara_pin.sim.metrics import stationary_error
+from scara_pin.study.identification import identify_scara, relative_errors
+from scara_pin.study.scenarios import PLUS_35
 
 EXCITATION = sp.JointSine(
     centre=[0.0, 1.2, 0.0, 0.0], amplitude=[0.6, 0.5, 1.2, 0.05], angular_velocity=3.0, phase=[0.0, 1.1, 2.3, 0.7]

@@ -13,8 +13,8 @@ import numpy as np
 from bench_integrator import reference
 
 import scara_pin as sp
-from scara_pin.controllers import TerminalSlidingController
-from scara_pin.simulation import simulate
+from scara_pin.control.terminal_sliding import TerminalSlidingController
+from scara_pin.sim.simulate import simulate
 
 
 def main() -> None:

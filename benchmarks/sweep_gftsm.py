@@ -14,11 +14,12 @@ import dataclasses
 import numpy as np
 
 import scara_pin as sp
-from scara_pin import paper
-from scara_pin.controllers import TerminalSlidingController
-from scara_pin.metrics import settling_time, stationary_error
-from scara_pin.scenarios import initial_state, paper_scenarios
-from scara_pin.simulation import TabulatedReference, simulate
+from scara_pin.control.references import TabulatedReference
+from scara_pin.control.terminal_sliding import TerminalSlidingController
+from scara_pin.model import scara_regressor as sr
+from scara_pin.sim.metrics import settling_time, stationary_error
+from scara_pin.sim.simulate import simulate
+from scara_pin.study.scenarios import initial_state, paper_scenarios
 
 
 def main() -> None:
@@ -27,12 +28,10 @@ def main() -> None:
     reference = sp.JointReference(robot=nominal, path=scenario.path, elbow=scenario.elbow)
     table = TabulatedReference(reference, scenario.duration, scenario.dt)
     q0, v0 = initial_state(nominal, dataclasses.replace(scenario), reference)
-    theta0 = paper.theta(nominal.parameters)
+    theta0 = sr.theta(nominal.parameters)
     print(f"{'alpha':>6} {'k_linear':>8} {'stationary [m]':>15} {'to 1e-5 m [s]':>14} {'peak |tau|':>11}")
     for alpha, k_linear in ((0, 0), (5, 0), (20, 0), (50, 0), (20, 10), (20, 30)):
-        ctrl = TerminalSlidingController(
-            nominal, regressor=paper.regressor, theta0=theta0, alpha=alpha, k_linear=k_linear
-        )
+        ctrl = TerminalSlidingController(nominal, regressor=sr.regressor, theta0=theta0, alpha=alpha, k_linear=k_linear)
         res = simulate(nominal.copy(), ctrl, table, duration=scenario.duration, q0=q0, v0=v0)
         print(
             f"{alpha:6g} {k_linear:8g} {stationary_error(res):15.2e} {settling_time(res, 1e-5):14.3f} "

@@ -4,6 +4,7 @@ Subcommands:
     summary     the model: joints, limits, base parameters, M(0), G(0)
     reproduce   the paper's study; writes its results to --out
     check-regressor  the regressor cross-validation as a PASS/FAIL table (--json)
+    urdf        regenerate (or --check) urdf/scara.urdf from the parameters
     view        the robot in meshcat: a live viewer (prints its URL), or --html FILE
 """
 
@@ -18,38 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-
-def model_summary() -> dict:
-    """The SCARA model's summary as plain data (joints, limits, base parameters, M(0), G(0))."""
-    from . import gravity, load_scara, mass_matrix
-    from .parameters import TABLE1
-
-    robot = load_scara()
-    model = robot.model
-    q0 = np.zeros(robot.nq)
-    joints = []
-    for j, name in enumerate(robot.joint_names):
-        joints.append(
-            {
-                "name": name,
-                "type": model.joints[j + 1].shortname(),
-                "lower": float(model.lowerPositionLimit[j]),
-                "upper": float(model.upperPositionLimit[j]),
-                "velocity": float(model.velocityLimit[j]),
-                "effort": float(model.effortLimit[j]),
-                "armature": float(model.armature[j]),
-            }
-        )
-    return {
-        "robot": robot.name,
-        "source": Path(robot.source).name,
-        "tool_frame": robot.tool_frame,
-        "joints": joints,
-        "base_parameters": dict(robot.parameters),
-        "table1": dict(TABLE1),
-        "M(q=0)": mass_matrix(robot, q0).tolist(),
-        "G(q=0)": gravity(robot, q0).tolist(),
-    }
+from .model.scara import scara_summary
 
 
 def _print_summary(summary: dict, out=None) -> None:
@@ -72,7 +42,7 @@ def _print_summary(summary: dict, out=None) -> None:
 
 
 def _cmd_summary(args: argparse.Namespace) -> int:
-    summary = model_summary()
+    summary = scara_summary()
     if args.json:
         json.dump(summary, sys.stdout, indent=2)
         sys.stdout.write("\n")
@@ -84,11 +54,11 @@ def _cmd_summary(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from .reproduction import reproduce
+    from .study.reproduction import reproduce
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    summary = model_summary()
+    summary = scara_summary()
     (out / "model.json").write_text(json.dumps(summary, indent=2) + "\n")
 
     def progress(items):
@@ -97,7 +67,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     report = reproduce(out, progress=progress)
     print(report["table"])
     if args.update_readme:
-        from .reproduction import update_readme
+        from .study.reproduction import update_readme
 
         changed = update_readme(args.update_readme, report["table"])
         print(f"{args.update_readme}: table {'updated' if changed else 'already up to date'}")
@@ -130,9 +100,9 @@ def _cmd_view(args: argparse.Namespace) -> int:
     import threading
     import time
 
-    from . import load_scara
-    from . import visualization as vis
     from .exceptions import InvalidInputError
+    from .model.scara import load_scara
+    from .viz import viewer as vis
 
     if args.seconds is not None and not args.seconds >= 0:
         raise InvalidInputError("--seconds", args.seconds, "a duration ≥ 0 [s]")
@@ -171,9 +141,24 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 
 def _cmd_check_regressor(args: argparse.Namespace) -> int:
-    from .checks import main_check_regressor
+    from .study.regressor_report import main_check_regressor
 
     return main_check_regressor(json_output=args.json)
+
+
+def _cmd_urdf(args: argparse.Namespace) -> int:
+    from .model.scara_urdf import packaged_urdf_path, scara_urdf_xml
+
+    out = Path(args.out) if args.out else packaged_urdf_path()
+    text = scara_urdf_xml()
+    if args.check:
+        same = out.is_file() and out.read_text() == text
+        print(f"{out}: {'up to date' if same else 'differs from the generator'}")
+        return 0 if same else 1
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(f"wrote {out}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -205,6 +190,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check-regressor", help="cross-validate the regressors (Pinocchio, Eq. 15, closed form)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=_cmd_check_regressor)
+    p = sub.add_parser("urdf", help="write the SCARA's URDF from scara_pin/model/parameters.py (or --check it)")
+    p.add_argument("--out", metavar="FILE", help="file to write [the packaged urdf/scara.urdf]")
+    p.add_argument("--check", action="store_true", help="only compare; exit 1 if the file differs")
+    p.set_defaults(func=_cmd_urdf)
     return parser
 
 

@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scara_pin import visualization as vis
 from scara_pin.cli import main
+from scara_pin.viz import viewer as vis
 
 pytestmark = pytest.mark.browser
 

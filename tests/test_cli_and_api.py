@@ -35,15 +35,16 @@ def test_all_is_sorted_and_complete():
     assert scara_pin.__all__ == sorted(scara_pin.__all__)
     for name in scara_pin.__all__:
         assert hasattr(scara_pin, name), name
-    public = {n for n in dir(scara_pin) if not n.startswith("_") and callable(getattr(scara_pin, n))}
-    modules = {"cli", "dynamics", "exceptions", "parameters", "robot", "scara_urdf"}
-    assert public - set(scara_pin.__all__) - modules == set()
+    public = {n for n in dir(scara_pin) if not n.startswith("_")}
+    packages = {"cli", "control", "exceptions", "model", "sim", "study", "urdf", "viz"}
+    assert public - set(scara_pin.__all__) - packages == set()
+    assert 25 <= len(scara_pin.__all__) <= 35, "the top-level API is a curated set of about 25-35 names"
 
 
 def test_reproduce_command_writes_its_outputs(tmp_path, monkeypatch, capsys):
     """`scara-pin reproduce` in-process, on two scenarios to keep it short (the full run is
     tests/test_reproduction.py's)."""
-    from scara_pin import reproduction, scenarios
+    from scara_pin.study import reproduction, scenarios
 
     few = [s for s in scenarios.paper_scenarios() if s.experiment == "disturbance" and s.variant == "main"]
     monkeypatch.setattr(reproduction, "paper_scenarios", lambda: few)

@@ -7,13 +7,10 @@ import pytest
 from numerics import derivative, random_state, rng
 
 import scara_pin as sp
-from scara_pin.controllers import (
-    PAPER_P,
-    ComputedTorqueController,
-    ReferencePoint,
-    TerminalSlidingController,
-    terminal_power,
-)
+from scara_pin.control.computed_torque import ComputedTorqueController
+from scara_pin.control.controller import ReferencePoint
+from scara_pin.control.terminal_sliding import PAPER_P, TerminalSlidingController, terminal_power
+from scara_pin.exceptions import GainError
 
 
 def _ref(q, v=None, a=None):
@@ -33,7 +30,7 @@ def _ref(q, v=None, a=None):
     ],
 )
 def test_ctc_invalid_gains(scara, kwargs, match):
-    with pytest.raises(sp.GainError, match=match):
+    with pytest.raises(GainError, match=match):
         ComputedTorqueController(scara, **kwargs)
 
 
@@ -59,7 +56,7 @@ def test_ctc_invalid_gains(scara, kwargs, match):
     ],
 )
 def test_tsm_invalid_gains(scara, kwargs, match):
-    with pytest.raises(sp.GainError, match=match):
+    with pytest.raises(GainError, match=match):
         TerminalSlidingController(scara, **kwargs)
 
 

@@ -8,6 +8,8 @@ import pytest
 from numerics import derivative, random_state, rng
 
 import scara_pin as sp
+from scara_pin.exceptions import NonFiniteError, ShapeError
+from scara_pin.model import kinetic_energy, nonlinear_effects, potential_energy
 
 N_STATES = 25
 
@@ -62,7 +64,7 @@ def test_inverse_dynamics_is_m_qdd_plus_nle(robot):
     gen = rng(14)
     for _ in range(N_STATES):
         q, v, a = random_state(robot, gen)
-        expected = sp.mass_matrix(robot, q) @ a + sp.nonlinear_effects(robot, q, v)
+        expected = sp.mass_matrix(robot, q) @ a + nonlinear_effects(robot, q, v)
         np.testing.assert_allclose(sp.inverse_dynamics(robot, q, v, a), expected, rtol=1e-10, atol=1e-10)
 
 
@@ -76,7 +78,7 @@ def test_energy_derivative_is_power(scara):
 
         def energy(t):
             qt, vt = q + t * v + 0.5 * t * t * a, v + t * a
-            return sp.kinetic_energy(scara, qt, vt) + sp.potential_energy(scara, qt)
+            return kinetic_energy(scara, qt, vt) + potential_energy(scara, qt)
 
         assert derivative(energy, h=1e-6) == pytest.approx(v @ tau, rel=1e-6, abs=1e-7)
 
@@ -96,14 +98,14 @@ def test_bad_inputs_name_the_argument(scara, func, args):
     for name in args:
         bad = dict(good)
         bad[name] = np.zeros(3)
-        with pytest.raises(sp.ShapeError, match=rf"^{name}: expected an array of shape \(4,\)") as info:
+        with pytest.raises(ShapeError, match=rf"^{name}: expected an array of shape \(4,\)") as info:
             func(scara, *(bad[a] for a in args))
         assert info.value.argument == name
         bad[name] = np.array([0.0, np.nan, 0.0, 0.0])
-        with pytest.raises(sp.NonFiniteError, match=rf"^{name}: expected finite entries.*index \(1,\)"):
+        with pytest.raises(NonFiniteError, match=rf"^{name}: expected finite entries.*index \(1,\)"):
             func(scara, *(bad[a] for a in args))
         bad[name] = np.array([0.0, 0.0, np.inf, 0.0])
-        with pytest.raises(sp.NonFiniteError, match=rf"^{name}:"):
+        with pytest.raises(NonFiniteError, match=rf"^{name}:"):
             func(scara, *(bad[a] for a in args))
         bad[name] = "four"
         with pytest.raises(sp.InvalidInputError, match=rf"^{name}:"):
@@ -113,5 +115,5 @@ def test_bad_inputs_name_the_argument(scara, func, args):
 def test_free_flyer_sizes(example_robots):
     solo = example_robots["solo12"]
     assert solo.nq == solo.nv + 1
-    with pytest.raises(sp.ShapeError, match=r"^q: .*\(19,\)"):
+    with pytest.raises(ShapeError, match=r"^q: .*\(19,\)"):
         sp.gravity(solo, np.zeros(solo.nv))

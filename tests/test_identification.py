@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 import scara_pin as sp
-from scara_pin.identification import identify_scara, midpoint_samples, relative_errors
-from scara_pin.metrics import stationary_error
-from scara_pin.scenarios import PLUS_35
+from scara_pin.sim.metrics import stationary_error
+from scara_pin.study.identification import identify_scara, midpoint_samples, relative_errors
+from scara_pin.study.scenarios import PLUS_35
 
 EXCITATION = sp.JointSine(
     centre=[0.0, 1.2, 0.0, 0.0], amplitude=[0.6, 0.5, 1.2, 0.05], angular_velocity=3.0, phase=[0.0, 1.1, 2.3, 0.7]

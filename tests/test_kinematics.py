@@ -11,15 +11,15 @@ import pytest
 from numerics import derivative, jacobian_fd, random_configuration, random_state, rng
 
 import scara_pin as sp
-from scara_pin.dynamics import scara_geometry
-from scara_pin.kinematics import (
+from scara_pin.exceptions import NonFiniteError, ShapeError, SingularityWarning, UnreachableTargetError
+from scara_pin.model.inverse_kinematics import ScaraKinematics, inverse_kinematics
+from scara_pin.model.kinematics import (
     ELBOW_SINGULARITY_THRESHOLD,
-    ScaraKinematics,
     forward_kinematics,
-    inverse_kinematics,
     task_jacobian,
     task_jacobian_derivative,
 )
+from scara_pin.model.scara import scara_geometry
 
 N_STATES = 30
 
@@ -121,9 +121,9 @@ def test_fk_after_ik_is_the_identity_on_random_reachable_poses(scara, elbow):
     for pose in _random_poses(scara, rng(104), 200):
         try:
             with warnings.catch_warnings():
-                warnings.simplefilter("error", sp.SingularityWarning)
+                warnings.simplefilter("error", SingularityWarning)
                 q = inverse_kinematics(scara, pose, elbow=elbow)
-        except (sp.UnreachableTargetError, sp.SingularityWarning):  # outside, or nearly stretched
+        except (UnreachableTargetError, SingularityWarning):  # outside, or nearly stretched
             continue
         reached += 1
         assert (q[1] > 0) == (elbow == "right")
@@ -141,7 +141,7 @@ def test_both_branches_reach_the_same_pose_mirrored(scara):
         try:
             right = inverse_kinematics(scara, pose, elbow="right")
             left = inverse_kinematics(scara, pose, elbow="left")
-        except sp.UnreachableTargetError:
+        except UnreachableTargetError:
             continue
         np.testing.assert_allclose(right[1], -left[1], atol=1e-12)
         heading = math.atan2(pose[1], pose[0])
@@ -196,7 +196,7 @@ def _pose_at(scara, radius, heading=0.0, dz=0.0, phi=0.0):
 def test_beyond_the_outer_reach_is_unreachable(scara, elbow):
     d2, d3 = scara_geometry(scara)
     pose = _pose_at(scara, 1.01 * (d2 + d3), heading=0.3)
-    with pytest.raises(sp.UnreachableTargetError, match=r"outer reach d2 \+ d3 = 0\.8\b.*0\.808 m") as err:
+    with pytest.raises(UnreachableTargetError, match=r"outer reach d2 \+ d3 = 0\.8\b.*0\.808 m") as err:
         inverse_kinematics(scara, pose, elbow=elbow)
     assert err.value.bound.startswith("outer reach") and err.value.limit == pytest.approx(d2 + d3)
     assert err.value.argument == "pose"
@@ -206,7 +206,7 @@ def test_beyond_the_outer_reach_is_unreachable(scara, elbow):
 @pytest.mark.parametrize("elbow", ["right", "left"])
 def test_inside_the_inner_reach_is_unreachable(scara, elbow):
     d2, d3 = scara_geometry(scara)
-    with pytest.raises(sp.UnreachableTargetError, match=r"inner reach \|d2 - d3\| = 0\.2\b") as err:
+    with pytest.raises(UnreachableTargetError, match=r"inner reach \|d2 - d3\| = 0\.2\b") as err:
         inverse_kinematics(scara, _pose_at(scara, 0.5 * abs(d2 - d3), heading=-1.0), elbow=elbow)
     assert err.value.limit == pytest.approx(abs(d2 - d3))
 
@@ -217,7 +217,7 @@ def test_inside_the_q2_limit_is_unreachable(scara, elbow, side):
     q2_max = scara.model.upperPositionLimit[1]
     r_min = math.sqrt(d2**2 + d3**2 + 2 * d2 * d3 * math.cos(q2_max))
     radius = 0.5 * (abs(d2 - d3) + r_min)
-    with pytest.raises(sp.UnreachableTargetError, match=f"q2 {side} limit") as err:
+    with pytest.raises(UnreachableTargetError, match=f"q2 {side} limit") as err:
         inverse_kinematics(scara, _pose_at(scara, radius, heading=0.5), elbow=elbow)
     assert f"inside the {r_min:.6g} m" in str(err.value)
 
@@ -230,7 +230,7 @@ def test_behind_the_base_the_q1_limit_bites(scara, elbow, side):
     c2 = (radius**2 - d2**2 - d3**2) / (2 * d2 * d3)
     offset = math.atan2(d3 * math.sqrt(1 - c2 * c2), d2 + d3 * c2)
     assert math.pi - offset > q1_max  # the test's premise: straight behind the base needs |q1| > limit
-    with pytest.raises(sp.UnreachableTargetError, match=f"q1 {side} limit.*other elbow branch"):
+    with pytest.raises(UnreachableTargetError, match=f"q1 {side} limit.*other elbow branch"):
         inverse_kinematics(scara, _pose_at(scara, radius, heading=math.pi), elbow=elbow)
 
 
@@ -239,7 +239,7 @@ def test_a_yaw_out_of_the_q3_range_is_unreachable(scara, elbow):
     q = np.array([0.2, 1.0 if elbow == "right" else -1.0, 0.0, 0.0])
     pose = forward_kinematics(scara, q)
     pose[3] += math.pi  # q3 = ±π, outside ±3.0 rad
-    with pytest.raises(sp.UnreachableTargetError, match=r"q3 (lower|upper) limit.*φ - q1 - q2"):
+    with pytest.raises(UnreachableTargetError, match=r"q3 (lower|upper) limit.*φ - q1 - q2"):
         inverse_kinematics(scara, pose, elbow=elbow)
 
 
@@ -247,7 +247,7 @@ def test_a_yaw_out_of_the_q3_range_is_unreachable(scara, elbow):
 def test_a_height_out_of_the_stroke_is_unreachable(scara, dz_sign, side):
     stroke = scara.model.upperPositionLimit[3] - scara.model.lowerPositionLimit[3]
     pose = _pose_at(scara, 0.5, dz=dz_sign * stroke)
-    with pytest.raises(sp.UnreachableTargetError, match=f"q4 {side} limit.*z must lie in") as err:
+    with pytest.raises(UnreachableTargetError, match=f"q4 {side} limit.*z must lie in") as err:
         inverse_kinematics(scara, pose)
     assert err.value.limit == getattr(scara.model, f"{side}PositionLimit")[3]
 
@@ -255,7 +255,7 @@ def test_a_height_out_of_the_stroke_is_unreachable(scara, dz_sign, side):
 def test_a_batch_error_names_the_first_failing_sample(scara):
     d2, d3 = scara_geometry(scara)
     poses = np.array([_pose_at(scara, 0.5), _pose_at(scara, 0.6), _pose_at(scara, 1.1 * (d2 + d3))])
-    with pytest.raises(sp.UnreachableTargetError, match="at sample 2"):
+    with pytest.raises(UnreachableTargetError, match="at sample 2"):
         inverse_kinematics(scara, poses)
 
 
@@ -263,14 +263,14 @@ def test_a_batch_error_names_the_first_failing_sample(scara):
 def test_near_the_stretched_arm_ik_warns(scara, elbow):
     sign = 1.0 if elbow == "right" else -1.0
     q = np.array([0.3, sign * 0.5 * ELBOW_SINGULARITY_THRESHOLD, -0.2, 0.01])
-    with pytest.warns(sp.SingularityWarning, match=r"elbow singularity \(q2 = 0, arm stretched"):
+    with pytest.warns(SingularityWarning, match=r"elbow singularity \(q2 = 0, arm stretched"):
         solution = inverse_kinematics(scara, forward_kinematics(scara, q), elbow=elbow)
     np.testing.assert_allclose(solution, q, atol=1e-9)
 
 
 def test_on_the_outer_reach_ik_warns_and_returns_the_stretched_arm(scara):
     d2, d3 = scara_geometry(scara)
-    with pytest.warns(sp.SingularityWarning, match=r"q2 = 0 rad"):
+    with pytest.warns(SingularityWarning, match=r"q2 = 0 rad"):
         q = inverse_kinematics(scara, _pose_at(scara, d2 + d3, heading=0.4))
     np.testing.assert_allclose(q[:2], [0.4, 0.0], atol=1e-7)
 
@@ -286,21 +286,21 @@ def test_just_outside_the_threshold_there_is_no_warning(scara):
 
 
 def test_bad_inputs_name_the_argument(scara):
-    with pytest.raises(sp.ShapeError, match=r"pose: expected an array of shape \(4,\) or \(N, 4\)"):
+    with pytest.raises(ShapeError, match=r"pose: expected an array of shape \(4,\) or \(N, 4\)"):
         inverse_kinematics(scara, np.zeros(3))
-    with pytest.raises(sp.NonFiniteError, match="pose: expected finite entries"):
+    with pytest.raises(NonFiniteError, match="pose: expected finite entries"):
         inverse_kinematics(scara, [0.5, np.nan, 0.07, 0.0])
     with pytest.raises(sp.InvalidInputError, match=r"elbow: expected 'right' \(q2 > 0\) or 'left'"):
         inverse_kinematics(scara, _pose_at(scara, 0.5), elbow="up")
-    with pytest.raises(sp.ShapeError, match="q: expected"):
+    with pytest.raises(ShapeError, match="q: expected"):
         forward_kinematics(scara, np.zeros(5))
-    with pytest.raises(sp.ShapeError, match="q: expected"):
+    with pytest.raises(ShapeError, match="q: expected"):
         task_jacobian(scara, np.zeros((2, 3, 4)))
-    with pytest.raises(sp.NonFiniteError, match="q: expected finite"):
+    with pytest.raises(NonFiniteError, match="q: expected finite"):
         task_jacobian(scara, [0.0, np.inf, 0.0, 0.0])
-    with pytest.raises(sp.NonFiniteError, match="v: expected finite"):
+    with pytest.raises(NonFiniteError, match="v: expected finite"):
         task_jacobian_derivative(scara, np.zeros(4), [0.0, 0.0, np.nan, 0.0])
-    with pytest.raises(sp.ShapeError, match=r"v: expected as many rows as q \(3\)"):
+    with pytest.raises(ShapeError, match=r"v: expected as many rows as q \(3\)"):
         task_jacobian_derivative(scara, np.zeros((3, 4)), np.zeros((2, 4)))
     with pytest.raises(sp.InvalidInputError, match="pose: expected a real array"):
         inverse_kinematics(scara, "abcd")

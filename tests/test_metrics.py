@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import scara_pin as sp
-from scara_pin import metrics
-from scara_pin.results import SimulationResult
+from scara_pin.sim import metrics
+from scara_pin.sim.results import SimulationResult
 
 
 def synthetic(err_xyz, joint_err=None, dt=1e-3):

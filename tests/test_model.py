@@ -9,7 +9,8 @@ import yourdfpy
 from numerics import random_configuration, random_state, rng
 
 import scara_pin as sp
-from scara_pin.parameters import (
+from scara_pin.exceptions import PhysicalConsistencyError
+from scara_pin.model.parameters import (
     BASE_PARAMETER_NAMES,
     EXTRA_BASE,
     NOMINAL_BASE,
@@ -17,7 +18,8 @@ from scara_pin.parameters import (
     replace_free,
     scara_link_inertias,
 )
-from scara_pin.scara_urdf import scara_urdf_xml
+from scara_pin.model.scara import load_scara_from_xml, scara_geometry
+from scara_pin.model.scara_urdf import scara_urdf_xml
 
 
 def test_committed_urdf_equals_generator(repo):
@@ -50,7 +52,7 @@ def test_tool_at_q0_stretched_along_x(scara):
 
 
 def test_geometry_d2_d3(scara):
-    d2, d3 = sp.dynamics.scara_geometry(scara)
+    d2, d3 = scara_geometry(scara)
     assert (d2, d3) == (0.5, 0.3)
     gen = rng(1)
     for _ in range(20):
@@ -115,8 +117,8 @@ def test_every_link_is_physically_valid(scara):
 )
 def test_free_choices_do_not_change_the_dynamics(scara, free):
     """Whatever the free standard parameters, equal base parameters give equal torques: the
-    grouping of scara_pin.parameters is complete."""
-    other = sp.robot.load_scara_from_xml(scara_urdf_xml(free=replace_free(**free)), armature=scara.model.armature)
+    grouping of scara_pin.model.parameters is complete."""
+    other = load_scara_from_xml(scara_urdf_xml(free=replace_free(**free)), armature=scara.model.armature)
     assert other.parameters == pytest.approx(scara.parameters, rel=1e-12, abs=1e-15)
     gen = rng(3)
     for _ in range(10):
@@ -132,7 +134,7 @@ def test_each_base_parameter_changes_the_dynamics(scara, name):
     base = dict(NOMINAL_BASE)
     base[name] += 0.01
     links, arm = scara_link_inertias(base)
-    other = sp.robot.load_scara_from_xml(scara_urdf_xml(base), armature=arm)
+    other = load_scara_from_xml(scara_urdf_xml(base), armature=arm)
     assert other.parameters[name] == pytest.approx(base[name], rel=1e-12)
     gen = rng(4)
     diffs = []
@@ -144,9 +146,9 @@ def test_each_base_parameter_changes_the_dynamics(scara, name):
 
 def test_table1_bounds_the_distal_mass():
     """M3 + M4 < 0.7 kg (ZZ2 > 0) and, with link 4 on the axis, M3 > 0.05 / (ZZ3R - ZZ4) ≈ 0.5 kg."""
-    with pytest.raises(sp.PhysicalConsistencyError, match="link3"):
+    with pytest.raises(PhysicalConsistencyError, match="link3"):
         scara_link_inertias(free=replace_free(m3=0.49))
-    with pytest.raises(sp.PhysicalConsistencyError, match="link2"):
+    with pytest.raises(PhysicalConsistencyError, match="link2"):
         scara_link_inertias(free=replace_free(m3=0.61))  # m34 = 0.71 > 0.7
     scara_link_inertias(free=replace_free(m3=0.51))
     scara_link_inertias(free=replace_free(m3=0.59, m2=3.0))  # a heavier link 2 holds MX2 = 0.035 kg·m

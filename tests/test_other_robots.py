@@ -9,8 +9,9 @@ import pinocchio as pin
 import pytest
 
 import scara_pin as sp
-from scara_pin.regressor import base_regressor_function
-from scara_pin.trajectories import JointSine
+from scara_pin.control.references import JointSine
+from scara_pin.model import base_parameters
+from scara_pin.model.reduction import base_regressor_function
 
 Q_CENTRE = np.array([0.3, -1.2, 1.5, -1.0, 1.2, 0.4])
 
@@ -40,7 +41,7 @@ def test_base_regressor_function_is_slotine_li(ur5_pair):
 
 def test_tsm_with_a_robust_term_beats_ctc_under_model_error(ur5_pair):
     nominal, plant = ur5_pair
-    base = sp.base_parameters(nominal)
+    base = base_parameters(nominal)
     regressor, theta0 = base_regressor_function(nominal, base)
     _, theta = base_regressor_function(plant, base)
     rho = 1.05 * float(np.linalg.norm(theta0 - theta))  # the bound of Eq. (12), with a margin

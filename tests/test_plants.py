@@ -7,8 +7,11 @@ import pytest
 from numerics import random_state, rng
 
 import scara_pin as sp
-from scara_pin.parameters import TABLE1, Payload, perturb
-from scara_pin.plants import perturbed_plant, random_plants, scara_plant
+from scara_pin.exceptions import PhysicalConsistencyError
+from scara_pin.model.parameters import TABLE1, Payload, fit_free_choices, perturb
+from scara_pin.model.scara import load_scara_from_xml
+from scara_pin.model.scara_urdf import scara_urdf_xml
+from scara_pin.sim.plants import perturbed_plant, random_plants, scara_plant
 
 
 def _valid(robot):
@@ -26,7 +29,7 @@ def test_each_parameter_off_by_35_percent(scara, name, sign):
     # a rigid SCARA needs (MX3R² + MY3R²)/(ZZ3R − ZZ4) < M3 < ZZ2R/d3² − M4
     zz4 = 0.5 * b["M4"] * 0.015**2
     if (b["MX3R"] ** 2 + b["MY3R"] ** 2) / (b["ZZ3R"] - zz4) >= b["ZZ2R"] / 0.09 - b["M4"]:
-        with pytest.raises(sp.PhysicalConsistencyError, match="no mass M3 realises"):
+        with pytest.raises(PhysicalConsistencyError, match="no mass M3 realises"):
             perturbed_plant(scara, fractions)
         assert (name, sign) in {("ZZ2R", -1.0), ("ZZ3R", -1.0), ("MX3R", 1.0)}
         return
@@ -42,8 +45,8 @@ def test_plants_differ_only_through_base_parameters(scara):
     """Two plants with equal base parameters (built with different free choices) have equal torques."""
     target = perturb(dict(scara.parameters), {"ZZ1R": 0.2, "MX3R": -0.2, "MY3R": -0.3})
     a = scara_plant(scara, target)
-    xml = sp.scara_urdf.scara_urdf_xml(target, sp.parameters.fit_free_choices(target))
-    b = sp.robot.load_scara_from_xml(xml, armature=scara.model.armature)
+    xml = scara_urdf_xml(target, fit_free_choices(target))
+    b = load_scara_from_xml(xml, armature=scara.model.armature)
     gen = rng(40)
     for _ in range(5):
         q, v, acc = random_state(scara, gen)

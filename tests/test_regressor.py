@@ -1,4 +1,4 @@
-"""Regressors built from Pinocchio (scara_pin.regressor) on random seeded states, three robots.
+"""Regressors built from Pinocchio (scara_pin.model.regressor) on random seeded states, three robots.
 
 Identities: Y π = RNEA with rotor inertias; the Slotine–Li Y π = M q̈r + C q̇r + G with q̇r ≠ q̇
 (two independent constructions); Pinocchio's C against the Christoffel C; the pivoted QR; the
@@ -13,9 +13,12 @@ import pytest
 from numerics import random_state, rng
 
 import scara_pin as sp
-from scara_pin import paper
-from scara_pin import regressor as rg
-from scara_pin.checks import _reference, with_random_armature
+from scara_pin.exceptions import NonFiniteError, ShapeError
+from scara_pin.model import BASE_PARAMETER_NAMES
+from scara_pin.model import reduction as bp
+from scara_pin.model import regressor as rg
+from scara_pin.model import scara_regressor as sr
+from scara_pin.study.regressor_report import _reference, with_random_armature
 
 N_STATES = 15
 RTOL = 1e-10
@@ -137,7 +140,7 @@ def test_pivoted_qr(shape, rank):
     m, n = shape
     a = gen.standard_normal((m, rank)) @ gen.standard_normal((rank, n))
     a[:, 3] = a[:, 1]  # an exactly repeated column: the first one must be picked
-    q, r, perm = rg.pivoted_qr(a)
+    q, r, perm = bp.pivoted_qr(a)
     p = min(m, n)
     assert q.shape == (m, p) and r.shape == (p, n)
     np.testing.assert_allclose(q.T @ q, np.eye(p), atol=1e-13)
@@ -163,7 +166,7 @@ def _fresh_check(robot, base, offset):
 
 def test_base_reduction_on_fresh_states(robot):
     """The reduction (seeded samples) holds at states it never saw, for every parameter vector."""
-    base = rg.base_parameters(robot)
+    base = bp.base_parameters(robot)
     weakest, dependent = base.gap
     assert weakest > 1e3 * base.tolerance > 1e3 * dependent
     np.testing.assert_array_equal(base.grouping[:, list(base.independent)], np.eye(base.rank))
@@ -171,27 +174,27 @@ def test_base_reduction_on_fresh_states(robot):
 
 
 def test_scara_base_rank_and_grouping_equal_the_closed_form(scara):
-    base = rg.base_parameters(scara)
-    assert base.rank == len(sp.BASE_PARAMETER_NAMES) == 11
-    closed = paper.scara_grouping(scara)
+    base = bp.base_parameters(scara)
+    assert base.rank == len(BASE_PARAMETER_NAMES) == 11
+    closed = sr.scara_grouping(scara)
     # same base parameters: closed = T · numerical with T invertible (expressed_in checks it)
-    in_closed = base.expressed_in(closed, paper.COLUMNS)
+    in_closed = base.expressed_in(closed, sr.COLUMNS)
     t = closed[:, list(base.independent)]
     np.testing.assert_allclose(closed, t @ base.grouping, atol=1e-12)
     assert np.linalg.cond(t) < 10
     # the standard parameters with no effect are the same: zero columns of both groupings
     np.testing.assert_array_equal(np.all(closed == 0, axis=0), np.all(np.abs(base.grouping) < 1e-12, axis=0))
-    # and the grouped values are those of scara_pin.parameters
+    # and the grouped values are those of scara_pin.model.parameters
     pi = rg.standard_parameters(scara)
-    np.testing.assert_allclose(in_closed.parameters(pi), paper.theta(sp.scara_base_parameters(scara)), atol=1e-15)
+    np.testing.assert_allclose(in_closed.parameters(pi), sr.theta(sp.scara_base_parameters(scara)), atol=1e-15)
     _fresh_check(scara, in_closed, 11)
 
 
 def test_scara_numerical_grouping_reads_like_khalil_dombre(scara):
     """Every numerical base parameter is one Khalil–Dombre group, up to the M4 terms the
     closed form puts in ZZ1R, ZZ2R, MX2R (T's only off-diagonal entries: d2², d3², d3)."""
-    base = rg.base_parameters(scara)
-    closed = paper.scara_grouping(scara)
+    base = bp.base_parameters(scara)
+    closed = sr.scara_grouping(scara)
     t = closed[:, list(base.independent)]
     m4 = base.independent_names.index("joint4.m")
     off = t.copy()
@@ -199,19 +202,19 @@ def test_scara_numerical_grouping_reads_like_khalil_dombre(scara):
     rows, cols = np.nonzero(off)
     assert sorted(rows.tolist()) == list(range(10)) and np.allclose(off[rows, cols], 1)
     expected = {"ZZ1R": 0.25, "ZZ2R": 0.09, "MX2R": 0.3, "M4": 1.0}
-    col = {paper.COLUMNS[i]: t[i, m4] for i in np.flatnonzero(t[:, m4])}
+    col = {sr.COLUMNS[i]: t[i, m4] for i in np.flatnonzero(t[:, m4])}
     assert col == pytest.approx(expected, rel=1e-12)
 
 
 def test_expressed_in_rejects_another_null_space(scara):
-    base = rg.base_parameters(scara)
-    wrong = paper.scara_grouping(scara)
+    base = bp.base_parameters(scara)
+    wrong = sr.scara_grouping(scara)
     names = rg.standard_parameter_names(scara)
-    wrong[paper.COLUMNS.index("ZZ3R"), names.index("joint4.Izz")] = 0.0  # ZZ3R without ZZ4
+    wrong[sr.COLUMNS.index("ZZ3R"), names.index("joint4.Izz")] = 0.0  # ZZ3R without ZZ4
     with pytest.raises(sp.InvalidInputError, match=r"(?s)^grouping: .*max \|β' − T β\|"):
-        base.expressed_in(wrong, paper.COLUMNS)
+        base.expressed_in(wrong, sr.COLUMNS)
     with pytest.raises(sp.InvalidInputError, match=r"^names:"):
-        base.expressed_in(paper.scara_grouping(scara), paper.COLUMNS[:-1])
+        base.expressed_in(sr.scara_grouping(scara), sr.COLUMNS[:-1])
 
 
 def test_zz3_and_zz4_columns_are_identical(scara):
@@ -222,7 +225,7 @@ def test_zz3_and_zz4_columns_are_identical(scara):
         y = rg.slotine_li_regressor(scara, q, v, v_ref, a_ref)
         np.testing.assert_array_equal(y[:, i3] != 0, y[:, i4] != 0)
         _close(y[:, i3], y[:, i4])
-    base = rg.base_parameters(scara)
+    base = bp.base_parameters(scara)
     row = base.grouping[base.independent_names.index("joint3.Izz")]
     assert row[i4] == pytest.approx(1.0, rel=1e-12)
 
@@ -235,35 +238,35 @@ def test_free_flyer_coriolis_sees_one_more_parameter_than_rnea(example_robots):
     gen = rng(13)
     torque, slotine = [], []
     for _ in range(12):
-        q, v, v_ref, a_ref = rg.random_sample(solo, gen)
+        q, v, v_ref, a_ref = bp.random_sample(solo, gen)
         torque.append(rg.torque_regressor(solo, q, v, a_ref))
         slotine.append(rg.slotine_li_regressor(solo, q, v, v_ref, a_ref))
 
     def rank(rows):
-        d = np.abs(np.diag(rg.pivoted_qr(np.vstack(rows))[1]))
-        return int(np.count_nonzero(d > rg.DEFAULT_TOLERANCE * d[0]))
+        d = np.abs(np.diag(bp.pivoted_qr(np.vstack(rows))[1]))
+        return int(np.count_nonzero(d > bp.DEFAULT_TOLERANCE * d[0]))
 
     assert (rank(torque), rank(slotine)) == (111, 112)
-    ranks = {kind: rg.base_parameters(solo, kind=kind).rank for kind in rg.KINDS}
+    ranks = {kind: bp.base_parameters(solo, kind=kind).rank for kind in bp.KINDS}
     assert ranks == {"torque": 111, "slotine_li": 112, "both": 112}
 
 
 def test_least_squares_recovers_base_parameters(robot):
     """Noiseless simulated torques: least squares on the numerical base regressor is exact
     (torque-identifiable base parameters: kind="torque")."""
-    base = rg.base_parameters(robot, kind="torque")
+    base = bp.base_parameters(robot, kind="torque")
     gen = rng(14)
     ys, taus = [], []
     for _ in range(3 * base.rank // robot.nv + 10):
-        q, v, _, a = rg.random_sample(robot, gen)
+        q, v, _, a = bp.random_sample(robot, gen)
         ys.append(base.regressor(rg.torque_regressor(robot, q, v, a)))
         taus.append(pin.rnea(robot.model, robot.data, q, v, a))
     theta = base.parameters(rg.standard_parameters(robot))
-    _close(rg.identify(np.array(ys), np.array(taus)), theta, rtol=1e-9)
+    _close(bp.identify(np.array(ys), np.array(taus)), theta, rtol=1e-9)
 
 
 def test_base_parameters_object_is_frozen(scara):
-    base = rg.base_parameters(scara)
+    base = bp.base_parameters(scara)
     with pytest.raises(ValueError, match="read-only"):
         base.grouping[0, 0] = 2.0
     with pytest.raises(AttributeError):
@@ -274,22 +277,22 @@ def test_base_parameters_object_is_frozen(scara):
 
 def test_bad_inputs_name_the_argument(scara, example_robots):
     z = np.zeros(4)
-    with pytest.raises(sp.ShapeError, match=r"^v_ref: expected an array of shape \(4,\)"):
+    with pytest.raises(ShapeError, match=r"^v_ref: expected an array of shape \(4,\)"):
         rg.slotine_li_regressor(scara, z, z, np.zeros(3), z)
-    with pytest.raises(sp.NonFiniteError, match=r"^a: expected finite entries"):
+    with pytest.raises(NonFiniteError, match=r"^a: expected finite entries"):
         rg.torque_regressor(scara, z, z, [0, np.nan, 0, 0])
     solo = example_robots["solo12"]
-    with pytest.raises(sp.ShapeError, match=r"^q: .*\(19,\)"):
+    with pytest.raises(ShapeError, match=r"^q: .*\(19,\)"):
         rg.torque_regressor(solo, np.zeros(18), np.zeros(18), np.zeros(18))
     with pytest.raises(sp.InvalidInputError, match=r"^method: expected 'recursive' or 'linearity', got 'fast'"):
         rg.slotine_li_regressor(scara, z, z, z, z, method="fast")
     with pytest.raises(sp.InvalidInputError, match=r"^samples:"):
-        rg.base_parameters(scara, samples=0)
+        bp.base_parameters(scara, samples=0)
     with pytest.raises(sp.InvalidInputError, match=r"^kind:"):
-        rg.base_parameters(scara, kind="energy")
+        bp.base_parameters(scara, kind="energy")
     with pytest.raises(sp.InvalidInputError, match=r"^tolerance:"):
-        rg.base_parameters(scara, tolerance=2.0)
+        bp.base_parameters(scara, tolerance=2.0)
     with pytest.raises(sp.InvalidInputError, match=r"^y_base: .*rank"):
-        rg.identify(np.ones((3, 4, 2)), np.ones((3, 4)))
-    with pytest.raises(sp.ShapeError, match=r"^tau:"):
-        rg.identify(np.ones((3, 4, 2)), np.ones((3, 3)))
+        bp.identify(np.ones((3, 4, 2)), np.ones((3, 4)))
+    with pytest.raises(ShapeError, match=r"^tau:"):
+        bp.identify(np.ones((3, 4, 2)), np.ones((3, 3)))

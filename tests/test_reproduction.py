@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import scara_pin as sp
-from scara_pin.reproduction import readme_table, render_table, reproduce
-from scara_pin.scenarios import PAPER_RESULTS, paper_scenarios
-from scara_pin.simulation import TabulatedReference
+from scara_pin.control.references import TabulatedReference
+from scara_pin.study.reproduction import readme_table, render_table, reproduce
+from scara_pin.study.scenarios import PAPER_RESULTS, paper_scenarios
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +57,8 @@ def test_files_are_written(reproduction):
 
 
 def test_tabulated_reference_matches_the_function(scara):
-    from scara_pin.trajectories import PAPER_CIRCLE, JointReference
+    from scara_pin.control.paths import PAPER_CIRCLE
+    from scara_pin.control.references import JointReference
 
     ref = JointReference(robot=scara, path=PAPER_CIRCLE, elbow="left")
     table = TabulatedReference(ref, 0.5, 1e-3)

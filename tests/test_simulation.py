@@ -7,9 +7,13 @@ import numpy as np
 import pytest
 
 import scara_pin as sp
-from scara_pin.controllers import PAPER_LAMBDA, PAPER_P, ComputedTorqueController, TerminalSlidingController
-from scara_pin.simulation import MeasurementNoise, PositionKick, hold, simulate
-from scara_pin.trajectories import JointSine
+from scara_pin.control.computed_torque import ComputedTorqueController
+from scara_pin.control.references import JointSine, hold
+from scara_pin.control.terminal_sliding import PAPER_LAMBDA, PAPER_P, TerminalSlidingController
+from scara_pin.exceptions import NonFiniteError
+from scara_pin.model import TABLE1, kinetic_energy, potential_energy
+from scara_pin.sim.disturbances import MeasurementNoise, PositionKick
+from scara_pin.sim.simulate import simulate
 
 Q_MID = np.array([0.2, 1.5, 1.5, 0.0])  # elbow at ~86°, well inside the limits
 # At q3 ≈ −0.46 rad the coupling of links 2 and 3 is strongest (MX3R cos q3 − MY3R sin q3 is
@@ -87,7 +91,7 @@ def test_tsm_paper_gains_at_1ms_near_q3_stiff(scara):
 
 
 def _fastest_mode(scara, q):
-    from scara_pin.controllers import PAPER_K
+    from scara_pin.control.terminal_sliding import PAPER_K
 
     m = sp.mass_matrix(scara, q)
     return np.max(np.real(np.linalg.eigvals(np.linalg.solve(m, np.diag(PAPER_K)))))
@@ -132,7 +136,7 @@ def test_free_motion_conserves_energy(scara):
     """Zero torque: T + V is constant; RK4 with the default substeps keeps it to 1e-9 relative."""
     v0 = np.array([1.0, -1.5, 2.0, 0.05])
     res = simulate(scara.copy(), ZeroTorque(), hold(Q_MID), duration=2.0, v0=v0, max_error=1e6)
-    energy = np.array([sp.kinetic_energy(scara, q, v) + sp.potential_energy(scara, q) for q, v in zip(res.q, res.v)])
+    energy = np.array([kinetic_energy(scara, q, v) + potential_energy(scara, q) for q, v in zip(res.q, res.v)])
     assert np.abs(energy - energy[0]).max() < 1e-9 * abs(energy[0])
 
 
@@ -213,7 +217,7 @@ def test_bad_arguments(scara, kwargs, match):
 
 
 def test_result_save_load_roundtrip(scara, tmp_path):
-    from scara_pin.results import SimulationResult
+    from scara_pin.sim.results import SimulationResult
 
     res = simulate(scara.copy(), TerminalSlidingController(scara, rho=0.0), sine_reference, duration=0.05, dt=1e-4)
     path = res.save(tmp_path / "run.npz")
@@ -226,7 +230,8 @@ def test_result_save_load_roundtrip(scara, tmp_path):
 @pytest.mark.parametrize("elbow", ["left", "right"])
 def test_ctc_tracks_the_paper_circle_from_a_perfect_start(scara, elbow):
     """Nominal plant, start on the path with its velocity: the 20 mm circle to below 1e-6 m."""
-    from scara_pin.trajectories import PAPER_CIRCLE, JointReference
+    from scara_pin.control.paths import PAPER_CIRCLE
+    from scara_pin.control.references import JointReference
 
     ref = JointReference(robot=scara, path=PAPER_CIRCLE, elbow=elbow)
     res = simulate(scara.copy(), ComputedTorqueController(scara), ref, duration=PAPER_CIRCLE.duration)
@@ -239,13 +244,13 @@ def test_ctc_tracks_the_paper_circle_from_a_perfect_start(scara, elbow):
 def test_tsm_with_rho_above_the_bound_decreases_v_on_a_perturbed_plant(scara):
     """ρ ≥ ‖θ0 − θ‖ (Eq. 12's condition): V = ½ sᵀMs of the plant decreases despite a 20 %
     error on every Table 1 parameter (fine sampling, so that the continuous-time argument holds)."""
-    from scara_pin import paper
-    from scara_pin.plants import perturbed_plant
+    from scara_pin.model import scara_regressor as sr
+    from scara_pin.sim.plants import perturbed_plant
 
-    plant = perturbed_plant(scara, {k: 0.2 for k in sp.TABLE1})
-    rho = 1.01 * np.linalg.norm(paper.theta(scara.parameters) - paper.theta(plant.parameters))
+    plant = perturbed_plant(scara, {k: 0.2 for k in TABLE1})
+    rho = 1.01 * np.linalg.norm(sr.theta(scara.parameters) - sr.theta(plant.parameters))
     ctrl = TerminalSlidingController(
-        scara, rho=rho, regressor=paper.regressor, theta0=paper.theta(scara.parameters), boundary_layer=0.0
+        scara, rho=rho, regressor=sr.regressor, theta0=sr.theta(scara.parameters), boundary_layer=0.0
     )
     q0 = sine_reference(0.0)[0] + np.array([1e-2, -1e-2, 5e-3, 5e-3])
     res = simulate(plant, ctrl, sine_reference, duration=0.1, q0=q0, dt=2e-5, substeps=1)
@@ -277,7 +282,7 @@ def test_fast_terms_zero_is_the_paper_law(scara):
         q = Q_MID + 0.01 * gen.standard_normal(4)
         v = gen.standard_normal(4)
         ref = sine_reference(0.3)
-        from scara_pin.controllers import ReferencePoint
+        from scara_pin.control.controller import ReferencePoint
 
         point = ReferencePoint(q=ref[0], v=ref[1], a=ref[2])
         np.testing.assert_array_equal(a.compute(0.0, q, v, point), b.compute(0.0, q, v, point))
@@ -291,7 +296,7 @@ def test_bad_reference_names_the_time(scara):
             v[1] = np.nan
         return q, v, a
 
-    with pytest.raises(sp.NonFiniteError, match=r"^reference\(0\.1\)\.v: expected finite entries"):
+    with pytest.raises(NonFiniteError, match=r"^reference\(0\.1\)\.v: expected finite entries"):
         simulate(scara.copy(), ComputedTorqueController(scara), broken, duration=0.5)
 
 

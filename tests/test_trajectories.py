@@ -10,25 +10,27 @@ import pytest
 from numerics import derivative, rng
 
 import scara_pin as sp
-from scara_pin.dynamics import scara_geometry
-from scara_pin.kinematics import (
-    ELBOW_SINGULARITY_THRESHOLD,
-    forward_kinematics,
-    inverse_kinematics,
-    task_jacobian,
-)
-from scara_pin.trajectories import (
+from scara_pin.control.paths import (
     PAPER_CIRCLE,
     PAPER_HOLD,
     PAPER_POLYLINE,
     WORKSPACE_CENTRE,
     Circle,
     Hold,
-    JointReference,
     Polyline,
     TaskPath,
-    joint_reference,
 )
+from scara_pin.control.references import JointReference, joint_reference
+from scara_pin.exceptions import (
+    NonFiniteError,
+    ShapeError,
+    SingularityError,
+    SingularityWarning,
+    UnreachableTargetError,
+)
+from scara_pin.model.inverse_kinematics import inverse_kinematics
+from scara_pin.model.kinematics import ELBOW_SINGULARITY_THRESHOLD, forward_kinematics, task_jacobian
+from scara_pin.model.scara import scara_geometry
 
 N_TIMES = 20
 PATHS = {"circle": PAPER_CIRCLE, "polyline": PAPER_POLYLINE, "hold": PAPER_HOLD}
@@ -204,17 +206,17 @@ def test_paths_are_frozen_keyword_only_and_validated_on_replace():
     [
         (lambda: Circle(radius=0.0), sp.InvalidInputError, "radius: expected a finite number > 0"),
         (lambda: Circle(angular_velocity=0.0), sp.InvalidInputError, "angular_velocity: expected a finite"),
-        (lambda: Circle(centre=(0.4, 0.0, 0.07)), sp.ShapeError, r"centre: expected an array of shape \(4,\)"),
-        (lambda: Circle(centre=(0.4, np.nan, 0.07, 0)), sp.NonFiniteError, "centre: expected finite"),
+        (lambda: Circle(centre=(0.4, 0.0, 0.07)), ShapeError, r"centre: expected an array of shape \(4,\)"),
+        (lambda: Circle(centre=(0.4, np.nan, 0.07, 0)), NonFiniteError, "centre: expected finite"),
         (lambda: Circle(duration=-1.0), sp.InvalidInputError, "duration: expected a finite number > 0"),
-        (lambda: Circle(phase=np.inf), sp.NonFiniteError, "phase: expected finite"),
+        (lambda: Circle(phase=np.inf), NonFiniteError, "phase: expected finite"),
         (lambda: Polyline(speed=0.0), sp.InvalidInputError, "speed: expected a finite number > 0"),
         (lambda: Polyline(angle=math.pi), sp.InvalidInputError, r"angle: expected a change of direction"),
         (lambda: Polyline(corner_time=3.0), sp.InvalidInputError, r"corner_time: expected a time in \(0, duration"),
         (lambda: Polyline(corner_time=0.0), sp.InvalidInputError, "corner_time"),
-        (lambda: Polyline(start=np.zeros((2, 2))), sp.ShapeError, "start: expected"),
-        (lambda: Polyline(heading=np.nan), sp.NonFiniteError, "heading: expected finite"),
-        (lambda: Hold(pose=[1, 2]), sp.ShapeError, "pose: expected"),
+        (lambda: Polyline(start=np.zeros((2, 2))), ShapeError, "start: expected"),
+        (lambda: Polyline(heading=np.nan), NonFiniteError, "heading: expected finite"),
+        (lambda: Hold(pose=[1, 2]), ShapeError, "pose: expected"),
         (lambda: Hold(duration=0), sp.InvalidInputError, "duration"),
     ],
 )
@@ -224,13 +226,13 @@ def test_bad_path_parameters_name_the_argument(factory, error, match):
 
 
 def test_bad_times_name_the_argument():
-    with pytest.raises(sp.ShapeError, match=r"t: expected a time \[s\] or an array of shape \(N,\)"):
+    with pytest.raises(ShapeError, match=r"t: expected a time \[s\] or an array of shape \(N,\)"):
         PAPER_CIRCLE.evaluate(np.zeros((2, 2)))
-    with pytest.raises(sp.NonFiniteError, match="t: expected finite times"):
+    with pytest.raises(NonFiniteError, match="t: expected finite times"):
         PAPER_POLYLINE.evaluate([0.0, np.nan])
     with pytest.raises(sp.InvalidInputError, match="dt: expected a finite number > 0"):
         PAPER_HOLD.sample(0.0)
-    with pytest.raises(sp.NonFiniteError, match="offset: expected finite"):
+    with pytest.raises(NonFiniteError, match="offset: expected finite"):
         PAPER_CIRCLE.start_pose(np.nan)
 
 
@@ -320,16 +322,16 @@ def test_an_unreachable_path_fails_on_construction_naming_the_time(scara):
     d2, d3 = scara_geometry(scara)
     outer = d2 + d3
     circle = Circle(centre=(outer, 0.0, WORKSPACE_CENTRE[2], 0.0), radius=0.05)  # half of it beyond the reach
-    with pytest.raises(sp.UnreachableTargetError, match=r"path: expected a reachable target \(outer reach.*at t = "):
+    with pytest.raises(UnreachableTargetError, match=r"path: expected a reachable target \(outer reach.*at t = "):
         JointReference(robot=scara, path=circle)
 
 
 def test_a_path_through_the_singularity_fails_on_construction(scara):
     q = np.array([0.2, 0.5 * ELBOW_SINGULARITY_THRESHOLD, 0.1, 0.0])
-    with pytest.warns(sp.SingularityWarning):  # the same pose through inverse_kinematics only warns
+    with pytest.warns(SingularityWarning):  # the same pose through inverse_kinematics only warns
         inverse_kinematics(scara, forward_kinematics(scara, q))
     hold = Hold(pose=forward_kinematics(scara, q))
-    with pytest.raises(sp.SingularityError, match=r"path: expected a target with \|q2\| ≥ 0\.1 rad.*at t = 0 s"):
+    with pytest.raises(SingularityError, match=r"path: expected a target with \|q2\| ≥ 0\.1 rad.*at t = 0 s"):
         JointReference(robot=scara, path=hold)
 
 
@@ -343,7 +345,7 @@ def test_joint_reference_checks_its_arguments(scara, example_robots):
     with pytest.raises(sp.InvalidInputError, match="SCARA"):
         JointReference(robot=example_robots["ur5"], path=PAPER_CIRCLE)
     ref = JointReference(robot=scara, path=PAPER_CIRCLE, check_dt=None)
-    with pytest.raises(sp.NonFiniteError, match="t: expected finite"):
+    with pytest.raises(NonFiniteError, match="t: expected finite"):
         ref(np.nan)
 
 
@@ -388,7 +390,7 @@ def test_joint_sine_derivatives_and_errors():
     qs, vs, accs = ref(np.array([0.0, 0.37, 1.9]))
     assert qs.shape == vs.shape == accs.shape == (3, 3)
     np.testing.assert_allclose(qs[1], ref(0.37)[0])
-    with pytest.raises(sp.ShapeError, match=r"^amplitude: expected an array of shape \(3,\)"):
+    with pytest.raises(ShapeError, match=r"^amplitude: expected an array of shape \(3,\)"):
         sp.JointSine(centre=[0, 0, 0], amplitude=[1, 1])
     with pytest.raises(sp.InvalidInputError, match=r"^angular_velocity: expected a finite number > 0"):
         sp.JointSine(centre=[0], amplitude=[1], angular_velocity=0.0)

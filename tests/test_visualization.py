@@ -16,11 +16,11 @@ import pinocchio as pin
 import pytest
 
 import scara_pin as sp
-from scara_pin import visualization as vis
 from scara_pin.cli import main
 from scara_pin.exceptions import InvalidInputError, NonFiniteError, ShapeError, ViewerError
-from scara_pin.robot import load_scara_from_xml
-from scara_pin.scara_urdf import scara_urdf_xml
+from scara_pin.model.scara import load_scara_from_xml
+from scara_pin.model.scara_urdf import scara_urdf_xml
+from scara_pin.viz import viewer as vis
 
 
 def scene_messages(html: str) -> list[dict]:
@@ -46,7 +46,7 @@ def demo(scara):
 
 
 def test_importing_the_package_does_not_load_meshcat():
-    code = "import sys, scara_pin, scara_pin.visualization; assert 'meshcat' not in sys.modules, 'meshcat loaded'"
+    code = "import sys, scara_pin, scara_pin.viz.viewer; assert 'meshcat' not in sys.modules, 'meshcat loaded'"
     subprocess.run([sys.executable, "-c", code], check=True)
 
 

@@ -17,14 +17,14 @@ The derivation starts from first principles, not from the grouping it is meant t
    C_ij = Σ_k Γ_ijk q̇_k,  Γ_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i),
    which ``tests/test_regressor.py`` shows equals Pinocchio's ``computeCoriolisMatrix`` for the
    SCARA.
-4. τ_r = M q̈r + C q̇r + G, then the closed-form grouping of ``scara_pin.parameters`` is
+4. τ_r = M q̈r + C q̇r + G, then the closed-form grouping of ``scara_pin.model.parameters`` is
    substituted (each group's first member solved for: ZZ1 = ZZ1R − Ia1 − d2² (M2 + M3 + M4),
    …). The result must depend on the eleven base parameters only; every other standard
    parameter must cancel (asserted). Y is the Jacobian of τ_r with respect to θ.
 
 Run ``python tools/derive_scara_regressor.py`` to print each entry (the source of the
-expressions in ``scara_pin/paper.py``); ``tests/test_paper.py`` calls :func:`derive` and
-compares the result with ``scara_pin.paper.regressor`` at random states.
+expressions in ``scara_pin/model/scara_regressor.py``); ``tests/test_paper.py`` calls :func:`derive` and
+compares the result with ``scara_pin.model.scara_regressor.regressor`` at random states.
 """
 
 from __future__ import annotations

@@ -15,12 +15,13 @@ DOC = Path(__file__).resolve().parents[1] / "docs" / "regressor.md"
 
 def blocks() -> dict[str, str]:
     """Name → generated Markdown of every block."""
-    from scara_pin import checks, paper
+    from scara_pin.study import eq15
+    from scara_pin.study import regressor_report as rr
 
     return {
-        "erratum": paper.erratum_markdown(),
-        "reading": paper.reading_markdown(),
-        "measured": checks.measured_markdown(),
+        "erratum": eq15.erratum_markdown(),
+        "reading": eq15.reading_markdown(),
+        "measured": rr.measured_markdown(),
     }
 
 

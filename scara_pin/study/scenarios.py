@@ -6,7 +6,7 @@ is scored by the metric the paper reports for it. The interpretations (docs/repr
 * **Start.** The transient figures start at ≈ 1e-4 m, so the robot starts 0.1 mm off the path,
   outward of the circle (to the right of the direction of travel), moving with the path's
   velocity (``start_moving``); the variant ``from-rest`` starts at rest.
-* **Placement and elbow.** Paths at the workspace centre of :mod:`scara_pin.trajectories` with
+* **Placement and elbow.** Paths at the workspace centre of :mod:`scara_pin.control.paths` with
   the tool yaw φ = 0. The paper does not say which elbow; the main runs use ``"left"``
   (q2 < 0, q3 ≈ +90°), where the paper's TSM gains are stable under 1 ms sampling, and the
   variant ``right-elbow`` (q3 ≈ −90°), where the fastest mode of M⁻¹K is 1.5 times faster.
@@ -33,16 +33,21 @@ from typing import Any
 
 import numpy as np
 
-from .controllers import ComputedTorqueController, TerminalSlidingController
-from .controllers.terminal_sliding import PAPER_RHO
-from .exceptions import InvalidInputError
-from .kinematics import inverse_kinematics
-from .metrics import corner_error, peak_to_peak_joint_error, stationary_error, transient_error
-from .plants import perturbed_plant
-from .results import SimulationResult
-from .robot import Robot, load_scara
-from .simulation import PositionKick, TabulatedReference, simulate
-from .trajectories import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, JointReference, Polyline
+from ..control.computed_torque import ComputedTorqueController
+from ..control.paths import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, Polyline
+from ..control.references import JointReference, TabulatedReference
+from ..control.terminal_sliding import PAPER_RHO, TerminalSlidingController
+from ..exceptions import InvalidInputError
+from ..model import scara_regressor as sr
+from ..model.inverse_kinematics import inverse_kinematics
+from ..model.robot import Robot
+from ..model.scara import load_scara
+from ..sim.disturbances import PositionKick
+from ..sim.metrics import corner_error, peak_to_peak_joint_error, stationary_error, transient_error
+from ..sim.plants import perturbed_plant
+from ..sim.results import SimulationResult
+from ..sim.simulate import simulate
+from . import eq15
 
 #: The paper's reported numbers (NOTES.md): experiment → metric → controller → value [m | rad].
 PAPER_RESULTS: Mapping[str, Mapping[str, Mapping[str, float]]] = {
@@ -81,7 +86,7 @@ PLUS_35 = {
 MINUS_35 = {k: (0.0 if k == "ZZ2R" else -0.35) for k in PLUS_35}
 
 #: The other reading of "a change of direction of 55°": the segments meet at 55° (the heading
-#: turns by 125°), symmetric about the x axis like :data:`~scara_pin.trajectories.PAPER_POLYLINE`.
+#: turns by 125°), symmetric about the x axis like :data:`~scara_pin.control.paths.PAPER_POLYLINE`.
 INTERIOR_55_POLYLINE = Polyline.with_corner_at(
     WORKSPACE_CENTRE, angle=math.radians(125.0), heading=math.pi / 2 - math.radians(125.0) / 2
 )
@@ -184,26 +189,22 @@ def make_plant(nominal: Robot, scenario: Scenario) -> Robot:
 
 def parameter_error_norm(nominal: Robot, plant: Robot) -> float:
     """‖θ0 − θ‖ over the base parameters in the paper's regressor columns [mixed units]."""
-    from . import paper
-
-    return float(np.linalg.norm(paper.theta(nominal.parameters) - paper.theta(plant.parameters)))
+    return float(np.linalg.norm(sr.theta(nominal.parameters) - sr.theta(plant.parameters)))
 
 
 def make_controller(nominal: Robot, scenario: Scenario, plant: Robot | None = None):
     """The scenario's controller on the nominal model (the paper's gains)."""
     if scenario.controller == "CTC":
         return ComputedTorqueController(nominal, dt=scenario.dt)
-    from . import paper
-
     rho: float = PAPER_RHO
     if scenario.rho == "bound":
         rho = parameter_error_norm(nominal, plant if plant is not None else make_plant(nominal, scenario))
     elif scenario.rho is not None:
         rho = float(scenario.rho)
     if scenario.controller == "TSM-printed":
-        regressor, theta0 = paper.regressor_as_printed, paper.theta_as_printed(nominal.parameters)
+        regressor, theta0 = eq15.regressor_as_printed, eq15.theta_as_printed(nominal.parameters)
     else:
-        regressor, theta0 = paper.regressor, paper.theta(nominal.parameters)
+        regressor, theta0 = sr.regressor, sr.theta(nominal.parameters)
     alpha = GFTSM_ALPHA if scenario.controller == "GFTSM" else 0.0
     ctrl = TerminalSlidingController(nominal, rho=rho, regressor=regressor, theta0=theta0, alpha=alpha)
     ctrl.name = scenario.controller

@@ -1,6 +1,6 @@
 """Sampled-data simulation: a controller at a fixed period with zero-order hold on a plant.
 
-The plant and the controller hold *separate* :class:`~scara_pin.robot.Robot` objects: the
+The plant and the controller hold *separate* :class:`~scara_pin.model.robot.Robot` objects: the
 plant may carry other parameters or a payload, the controller only ever sees its nominal model
 and the (possibly noisy) measurement. Every ``dt`` (default 1 ms, the paper's) the controller
 computes τ_k from (t_k, q_k, q̇_k, reference(t_k)); τ_k is held constant while the plant
@@ -20,114 +20,22 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from ._validation import as_vector, positive_scalar
-from .controllers.controller import Controller, ReferencePoint
-from .exceptions import InvalidInputError, SimulationDivergedError
+from .._validation import as_vector, positive_scalar
+from ..control.controller import Controller
+from ..control.references import as_reference_point, reference_function
+from ..exceptions import InvalidInputError, SimulationDivergedError
+from ..model.robot import Robot
+from .disturbances import MeasurementNoise, PositionKick
 from .results import SimulationResult
-from .robot import Robot
 
 log = logging.getLogger(__name__)
 
 #: Plant RK4 steps per controller period (chosen by measurement, see docs/controllers.md).
 DEFAULT_SUBSTEPS = 2
-
-ReferenceFn = Callable[[float], "ReferencePoint | tuple[np.ndarray, np.ndarray, np.ndarray]"]
-
-
-@dataclass(frozen=True, kw_only=True)
-class PositionKick:
-    """A joint disturbance as a sudden displacement of the plant's joint.
-
-    Attributes:
-        time: when it is applied (at the first controller tick with t ≥ time) [s].
-        joint: joint index, 0-based.
-        delta: displacement added to q[joint] [rad | m].
-    """
-
-    time: float
-    joint: int
-    delta: float
-
-
-@dataclass(frozen=True, kw_only=True)
-class MeasurementNoise:
-    """White Gaussian noise added to what the controller measures (never to the plant).
-
-    Attributes:
-        q_std: standard deviation on q, scalar or (nv,) [rad | m].
-        v_std: standard deviation on q̇, scalar or (nv,) [rad/s | m/s].
-        seed: seed of the generator (runs repeat bit for bit).
-    """
-
-    q_std: float | Sequence[float] = 0.0
-    v_std: float | Sequence[float] = 0.0
-    seed: int = 0
-
-
-def hold(q) -> Callable[[float], ReferencePoint]:
-    """A constant reference at configuration q (zero velocity and acceleration), for regulation."""
-    q = np.asarray(q, dtype=float).copy()
-    zero = np.zeros_like(q)
-    ref = ReferencePoint(q=q, v=zero, a=zero)
-    return lambda t: ref
-
-
-class TabulatedReference:
-    """A reference evaluated once on the controller's grid t_k = k·dt and looked up by index.
-
-    The simulator queries the reference at every tick; a path's joint reference costs tens of
-    µs per scalar call but much less per sample on an array, so precomputing pays.
-
-    Args:
-        reference: a vectorised reference, t of shape (N,) [s] → (q_d, q̇_d, q̈_d) each (N, n).
-        duration: last time [s]; dt: the grid step [s] (the controller's period).
-    """
-
-    def __init__(self, reference, duration: float, dt: float) -> None:
-        self.dt = positive_scalar("dt", dt)
-        n = int(round(positive_scalar("duration", duration, allow_zero=True) / self.dt)) + 1
-        self.t = self.dt * np.arange(n)
-        q, v, a = _reference_fn(reference)(self.t)
-        self.q, self.v, self.a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
-        if not (len(self.q) == len(self.v) == len(self.a) == n):
-            raise InvalidInputError("reference", reference, f"arrays of {n} samples for {n} times")
-
-    def __call__(self, t: float) -> ReferencePoint:
-        k = int(round(t / self.dt))
-        if abs(k * self.dt - t) > 1e-9 * max(1.0, abs(t)) or not 0 <= k < len(self.t):
-            raise InvalidInputError("t", t, f"a grid time k·{self.dt:g} s in [0, {self.t[-1]:g}] s")
-        return ReferencePoint(q=self.q[k], v=self.v[k], a=self.a[k])
-
-
-def _as_reference(value, nq: int, nv: int, t: float) -> ReferencePoint:
-    if isinstance(value, ReferencePoint):
-        ref = value
-    else:
-        try:
-            q, v, a = value
-        except (TypeError, ValueError):
-            raise InvalidInputError(
-                "reference", value, "a ReferencePoint or a (q_d, v_d, a_d) tuple from reference(t)"
-            ) from None
-        ref = ReferencePoint(q=np.asarray(q, float), v=np.asarray(v, float), a=np.asarray(a, float))
-    as_vector(f"reference({t:g}).q", ref.q, nq)
-    as_vector(f"reference({t:g}).v", ref.v, nv)
-    as_vector(f"reference({t:g}).a", ref.a, nv)
-    return ref
-
-
-def _reference_fn(reference) -> Callable[[float], object]:
-    if callable(reference):
-        return reference
-    evaluate = getattr(reference, "evaluate", None)
-    if callable(evaluate):
-        return evaluate
-    raise InvalidInputError("reference", reference, "a callable t → (q_d, v_d, a_d) or an object with evaluate(t)")
 
 
 def _tool_positions(robot: Robot, qs: np.ndarray) -> np.ndarray:
@@ -160,7 +68,7 @@ def simulate(
 
     Args:
         plant: the simulated robot (true parameters, payload).
-        controller: a :class:`~scara_pin.controllers.Controller`; it is reset first.
+        controller: a :class:`~scara_pin.control.Controller`; it is reset first.
         reference: t [s] → ReferencePoint or (q_d, q̇_d, q̈_d), or an object with ``evaluate(t)``.
         duration: simulated time [s]; N = round(duration/dt) + 1 samples.
         q0, v0: initial plant state, (nq,) [rad | m] and (nv,) [rad/s | m/s]; default the
@@ -176,7 +84,7 @@ def simulate(
         meta: plain data stored in the result.
 
     Returns:
-        A :class:`~scara_pin.results.SimulationResult`.
+        A :class:`~scara_pin.sim.results.SimulationResult`.
 
     Raises:
         InvalidInputError: bad arguments (shapes, NaN, non-positive dt, unknown joint).
@@ -188,9 +96,9 @@ def simulate(
     duration = positive_scalar("duration", duration, allow_zero=True)
     if not (isinstance(substeps, int | np.integer) and substeps >= 1):
         raise InvalidInputError("substeps", substeps, "an integer ≥ 1")
-    ref_fn = _reference_fn(reference)
+    ref_fn = reference_function(reference)
     n_steps = int(round(duration / dt))
-    ref0 = _as_reference(ref_fn(0.0), nq, nv, 0.0)
+    ref0 = as_reference_point(ref_fn(0.0), nq, nv, 0.0)
     q = ref0.q.copy() if q0 is None else as_vector("q0", q0, nq).copy()
     v = ref0.v.copy() if v0 is None else as_vector("v0", v0, nv).copy()
     bound = np.broadcast_to(np.asarray(max_error, dtype=float), (nv,)).copy()
@@ -228,7 +136,7 @@ def simulate(
             dq[kick.joint] = kick.delta
             q = pin.integrate(model, q, dq)
             log.debug("position kick %s applied at t = %.6g s", kick, t)
-        ref = ref0 if k == 0 else _as_reference(ref_fn(t), nq, nv, t)
+        ref = ref0 if k == 0 else as_reference_point(ref_fn(t), nq, nv, t)
         err = pin.difference(model, ref.q, q)
         bad = np.flatnonzero(~np.isfinite(err) | (np.abs(err) > bound))
         if bad.size:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from .results import SimulationResult
+from ..sim.results import SimulationResult
 
 
 def _axes(ax):

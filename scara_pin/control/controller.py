@@ -5,7 +5,7 @@ measured state and the reference into joint torques:
 
     tau = controller.compute(t, q, v, reference)
 
-It sees only its own nominal :class:`~scara_pin.robot.Robot` and the measurement, never the
+It sees only its own nominal :class:`~scara_pin.model.robot.Robot` and the measurement, never the
 plant. Controllers that have a sliding variable expose the last one as ``sliding_variable``
 (shape (nv,)); the simulator records it.
 """

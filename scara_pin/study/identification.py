@@ -17,9 +17,10 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .exceptions import InvalidInputError
-from .regressor import identify
-from .results import SimulationResult
+from ..exceptions import InvalidInputError
+from ..model import scara_regressor as sr
+from ..model.reduction import identify
+from ..sim.results import SimulationResult
 
 
 def midpoint_samples(result: SimulationResult) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -47,19 +48,17 @@ def identify_scara(
 
     Args:
         result: a run of the SCARA (any controller; the motion must excite every base
-            parameter, e.g. a :class:`~scara_pin.trajectories.JointSine` reference).
+            parameter, e.g. a :class:`~scara_pin.control.references.JointSine` reference).
         torque_noise_std: white noise added to the torques before the fit [N·m | N]
             (scalar or (4,)), seeded by ``seed``.
         start: ignore the samples before this time [s] (e.g. a start-up transient).
 
     Returns:
-        The base parameters by name (:data:`scara_pin.paper.COLUMNS`).
+        The base parameters by name (:data:`scara_pin.sr.COLUMNS`).
 
     Raises:
         InvalidInputError: the run does not excite every base parameter (rank-deficient).
     """
-    from . import paper
-
     q, v, a, tau = midpoint_samples(result)
     keep = result.t[:-1] >= start - 1e-12
     q, v, a, tau = q[keep], v[keep], a[keep], tau[keep]
@@ -68,9 +67,9 @@ def identify_scara(
         tau = tau + np.broadcast_to(np.asarray(torque_noise_std, float), (tau.shape[1],)) * gen.standard_normal(
             tau.shape
         )
-    y = np.stack([paper.regressor(qk, vk, vk, ak) for qk, vk, ak in zip(q, v, a)])
+    y = np.stack([sr.regressor(qk, vk, vk, ak) for qk, vk, ak in zip(q, v, a)])
     theta = identify(y, tau)
-    return dict(zip(paper.COLUMNS, (float(x) for x in theta)))
+    return dict(zip(sr.COLUMNS, (float(x) for x in theta)))
 
 
 def relative_errors(estimate: Mapping[str, float], truth: Mapping[str, float], floor: float = 1e-3) -> dict[str, float]:

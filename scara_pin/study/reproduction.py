@@ -14,9 +14,10 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .metrics import recovery_time, settling_time
-from .results import SimulationResult
-from .robot import Robot, load_scara
+from ..model.robot import Robot
+from ..model.scara import load_scara
+from ..sim.metrics import recovery_time, settling_time
+from ..sim.results import SimulationResult
 from .scenarios import PAPER_FIGURES, PAPER_RESULTS, Scenario, paper_scenarios, run_scenario, score
 
 log = logging.getLogger(__name__)
@@ -47,7 +48,7 @@ def run_all(
     nominal: Robot | None = None,
     progress: Callable[[Iterable], Iterable] | None = None,
 ) -> list[Record]:
-    """Run and score ``scenarios`` (default :func:`~scara_pin.scenarios.paper_scenarios`).
+    """Run and score ``scenarios`` (default :func:`~scara_pin.study.scenarios.paper_scenarios`).
 
     Args:
         progress: wraps the iteration (e.g. ``tqdm.tqdm``) to show progress.
@@ -144,7 +145,7 @@ def write_figures(records: Sequence[Record], out: Path) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .plots import plot_joint_error, plot_task_error, savefig
+    from ..viz.plots import plot_joint_error, plot_task_error, savefig
 
     paths = []
     for (experiment, metric), figs in PAPER_FIGURES.items():

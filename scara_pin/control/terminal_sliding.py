@@ -49,7 +49,7 @@ import pinocchio as pin
 
 from .._validation import as_vector
 from ..exceptions import GainError
-from ..robot import Robot
+from ..model.robot import Robot
 from .controller import ReferencePoint, diagonal_gain, exponent, nonnegative
 
 #: The paper's gains (Section 4).

@@ -47,9 +47,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import as_vector
-from .exceptions import InvalidInputError
-from .parameters import BASE_PARAMETER_NAMES, D2, D3, GRAVITY, scara_link_inertias
+from ..exceptions import InvalidInputError
+from ..model.parameters import D2, D3, scara_link_inertias
+from ..model.scara_regressor import _state, _theta
 
 #: The printed columns of Eq. (15), in the paper's order (columns 3 and 4: ZZ3 and ZZ4).
 PRINTED_COLUMNS: tuple[str, ...] = (
@@ -66,13 +66,8 @@ PRINTED_COLUMNS: tuple[str, ...] = (
     "Ia4",
 )
 
-#: Columns of :func:`regressor`: the paper's order, ZZ3 and ZZ4 merged into ZZ3R, M4 appended.
-COLUMNS: tuple[str, ...] = ("ZZ1R", "ZZ2R", "ZZ3R", "MX2R", "MX3R", "MY2R", "MY3R", "Ia2", "Ia3", "Ia4", "M4")
-
 #: The base parameter whose correct column a printed column should equal.
 PRINTED_TO_BASE: Mapping[str, str] = {name: ("ZZ3R" if name in ("ZZ3", "ZZ4") else name) for name in PRINTED_COLUMNS}
-
-assert set(COLUMNS) == set(BASE_PARAMETER_NAMES)
 
 _ZERO = "0"
 
@@ -203,24 +198,6 @@ def correct_entry(row: int, column: int) -> str:
     return CORRECT.get((row, PRINTED_TO_BASE[PRINTED_COLUMNS[column - 1]]), _ZERO)
 
 
-def _state(q, v, v_ref, a_ref) -> tuple[list[float], ...]:
-    """The four (4,) vectors as lists, validated by :func:`as_vector` (which names the argument).
-
-    Fast path for the controller's 1 kHz loop: four float64 arrays of shape (4,) whose 16
-    entries have a finite sum are finite and need no conversion; anything else (lists, wrong
-    shapes, NaN, inf, or a sum that overflows) goes through :func:`as_vector`.
-    """
-    args = (q, v, v_ref, a_ref)
-    if all(type(x) is np.ndarray and x.shape == (4,) and x.dtype == np.float64 for x in args):
-        out = tuple(x.tolist() for x in args)
-        if math.isfinite(sum(out[0]) + sum(out[1]) + sum(out[2]) + sum(out[3])):
-            return out
-    return tuple(as_vector(n, x, 4).tolist() for n, x in zip(_STATE_NAMES, args))
-
-
-_STATE_NAMES = ("q", "v", "v_ref", "a_ref")
-
-
 def regressor_as_printed(q, v, v_ref, a_ref) -> np.ndarray:
     """Eq. (15) as printed (our reading, :data:`PRINTED`), shape (4, 11), :data:`PRINTED_COLUMNS`.
 
@@ -258,87 +235,6 @@ def regressor_as_printed(q, v, v_ref, a_ref) -> np.ndarray:
     return np.array(y).reshape(4, 11)
 
 
-def regressor(q, v, v_ref, a_ref) -> np.ndarray:
-    """The SCARA's Slotine–Li regressor in base parameters, shape (4, 11), :data:`COLUMNS`.
-
-    ``regressor(q, v, v_ref, a_ref) @ theta(base)`` = M(q) q̈r + C(q, q̇) q̇r + G(q), with
-    C Pinocchio's (here equal to the Christoffel C). With ω2 = q̇1 + q̇2, ω3 = ω2 + q̇3 and
-    ρ2, ρ3 the same sums of q̇r (d2, d3 the nominal arm lengths, g = 9.81 m/s²):
-
-    - ZZ1R: (q̈r1, 0, 0, 0); ZZ2R: (q̈r1 + q̈r2) in rows 1–2; ZZ3R: (q̈r1 + q̈r2 + q̈r3) in rows 1–3;
-    - MX2R: d2 [C2 (2q̈r1 + q̈r2) − S2 (ω2ρ2 − q̇1q̇r1)], d2 [C2 q̈r1 + S2 q̇1q̇r1];
-    - MX3R: d2 [C23 (2q̈r1 + q̈r2 + q̈r3) − S23 (ω3ρ3 − q̇1q̇r1)] + d3 [C3 (2q̈r1 + 2q̈r2 + q̈r3)
-      − S3 (ω3ρ3 − ω2ρ2)]; row 2: d2 [C23 q̈r1 + S23 q̇1q̇r1] + d3 [same]; row 3:
-      d2 [C23 q̈r1 + S23 q̇1q̇r1] + d3 [C3 (q̈r1 + q̈r2) + S3 ω2ρ2];
-    - MY2R, MY3R: the MX columns with C → −S and S → C;
-    - Ia2, Ia3, Ia4: q̈r2, q̈r3, q̈r4 on their own rows; M4: (0, 0, 0, q̈r4 + g).
-
-    Plain numpy, no Pinocchio call (:data:`CORRECT` holds the same entries as text).
-
-    Args:
-        q: configuration (4,) [rad, rad, rad, m].
-        v: velocity q̇ (4,) [rad/s, rad/s, rad/s, m/s].
-        v_ref: reference velocity q̇r (4,) [same units as v].
-        a_ref: reference acceleration q̈r (4,) [rad/s², rad/s², rad/s², m/s²].
-
-    Returns:
-        Y [rad/s² (ZZ*, Ia2, Ia3), m·rad/s² (MX*, MY*), m/s² (Ia4, M4)]: Y θ in [N·m, N·m, N·m, N].
-
-    Raises:
-        ShapeError, NonFiniteError: an argument is not a finite (4,) vector (named).
-    """
-    (_, q2, q3, _), (w1, w2, w3, _), (r1, r2, r3, _), (a1, a2, a3, a4) = _state(q, v, v_ref, a_ref)
-    c2, s2, c3, s3 = math.cos(q2), math.sin(q2), math.cos(q3), math.sin(q3)
-    c23, s23 = math.cos(q2 + q3), math.sin(q2 + q3)
-    w12, r12, a12 = w1 + w2, r1 + r2, a1 + a2
-    a123 = a12 + a3
-    p1 = w1 * r1
-    p2 = w12 * r12
-    p3 = (w12 + w3) * (r12 + r3)
-    e1, e2 = a1 + a123, a12 + a123  # 2q̈r1 + q̈r2 + q̈r3, 2q̈r1 + 2q̈r2 + q̈r3
-    u, w = p3 - p1, p3 - p2
-    d2, d3 = D2, D3
-    x2 = d2 * (c23 * a1 + s23 * p1)  # d2 part of MX3R rows 2 and 3
-    y2 = d2 * (c23 * p1 - s23 * a1)  # d2 part of MY3R rows 2 and 3
-    x3 = d3 * (c3 * e2 - s3 * w)  # d3 part of MX3R rows 1 and 2
-    y3 = d3 * (s3 * e2 + c3 * w)  # minus the d3 part of MY3R rows 1 and 2
-    # fmt: off
-    y = [
-        a1, a12, a123, d2 * (c2 * (a1 + a12) - s2 * (p2 - p1)), d2 * (c23 * e1 - s23 * u) + x3,
-        -d2 * (s2 * (a1 + a12) + c2 * (p2 - p1)), -d2 * (s23 * e1 + c23 * u) - y3, 0.0, 0.0, 0.0, 0.0,
-        0.0, a12, a123, d2 * (c2 * a1 + s2 * p1), x2 + x3, d2 * (c2 * p1 - s2 * a1), y2 - y3, a2, 0.0, 0.0, 0.0,
-        0.0, 0.0, a123, 0.0, x2 + d3 * (c3 * a12 + s3 * p2), 0.0, y2 + d3 * (c3 * p2 - s3 * a12), 0.0, a3, 0.0, 0.0,
-        0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, a4, a4 + GRAVITY,
-    ]
-    # fmt: on
-    return np.array(y).reshape(4, 11)
-
-
-def _theta(base: Mapping[str, float], names: tuple[str, ...]) -> np.ndarray:
-    if not isinstance(base, Mapping):
-        raise InvalidInputError("base", base, "a mapping of base-parameter names to values")
-    missing = [k for k in names if k not in base]
-    if missing:
-        raise InvalidInputError("base", sorted(base), f"values for {list(names)}", f"missing {missing}")
-    out = np.array([float(base[k]) for k in names])
-    bad = [k for k, x in zip(names, out) if not math.isfinite(x)]
-    if bad:
-        raise InvalidInputError(f"base[{bad[0]!r}]", base[bad[0]], "a finite number")
-    return out
-
-
-def theta(base: Mapping[str, float]) -> np.ndarray:
-    """θ in :data:`COLUMNS` order from base parameters by name (e.g. ``robot.parameters``).
-
-    Returns:
-        (11,) [kg·m² (ZZ*, Ia2, Ia3), kg·m (MX*, MY*), kg (Ia4, M4)].
-
-    Raises:
-        InvalidInputError: a name of :data:`COLUMNS` is missing or its value is not finite.
-    """
-    return _theta(base, COLUMNS)
-
-
 def nominal_zz4() -> float:
     """ZZ4 of the nominal tool slide about the joint-4 axis [kg·m²] (a free choice, docs/model.md)."""
     links, _ = scara_link_inertias()
@@ -363,30 +259,6 @@ def theta_as_printed(base: Mapping[str, float], zz4: float | None = None) -> np.
     values["ZZ3"] = values.pop("ZZ3R") - z4
     values["ZZ4"] = z4
     return np.array([values[c] for c in PRINTED_COLUMNS])
-
-
-def scara_grouping(robot) -> np.ndarray:
-    """β of the closed-form grouping (:func:`scara_pin.parameters.group_base_parameters`), (11, 44).
-
-    θ = β π in :data:`COLUMNS` order, with π the standard parameters of
-    :func:`scara_pin.regressor.standard_parameters` (four bodies, then four rotor inertias).
-    The grouping is linear, so β's column k is the grouping of the k-th unit vector.
-
-    Raises:
-        InvalidInputError: the robot is not a SCARA (:func:`scara_pin.dynamics.scara_geometry`).
-    """
-    from .dynamics import scara_geometry
-    from .parameters import group_base_parameters
-
-    d2, d3 = scara_geometry(robot)
-    n = 44
-    beta = np.zeros((len(COLUMNS), n))
-    for k in range(n):
-        pi = np.eye(n)[k]
-        body = pi[:40].reshape(4, 10)
-        grouped = group_base_parameters(body[:, 0], body[:, 1:3], body[:, 9], pi[40:], d2, d3)
-        beta[:, k] = [grouped[c] for c in COLUMNS]
-    return beta
 
 
 @dataclass(frozen=True, kw_only=True)

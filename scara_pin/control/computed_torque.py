@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import as_vector, positive_scalar
-from ..robot import Robot
+from ..model.robot import Robot
 from .controller import ReferencePoint, diagonal_gain
 
 #: Table 2 of the paper: K_p [1/s²] and K_v [1/s] per joint.

@@ -3,11 +3,11 @@
 :func:`regressor_report` runs every check on seeded random states and returns plain data;
 :func:`format_report` renders it as the PASS/FAIL table. Each check has an expected outcome:
 the project's own identities must PASS; the paper's printed Eq. (15) is expected to FAIL
-where :func:`scara_pin.paper.erratum` says so. The command exits with 0 when every outcome is
+where :func:`scara_pin.eq15.erratum` says so. The command exits with 0 when every outcome is
 the expected one.
 
 States: q uniform within the joint limits (free flyer: on the Lie group), q̇, q̇r, q̈r ~ N(0, 1)
-in SI units (:func:`scara_pin.regressor.random_sample`).
+in SI units (:func:`scara_pin.model.regressor.random_sample`).
 """
 
 from __future__ import annotations
@@ -19,17 +19,12 @@ import unicodedata
 import numpy as np
 import pinocchio as pin
 
-from . import paper
-from .regressor import (
-    base_parameters,
-    christoffel_coriolis_matrix,
-    identify,
-    random_sample,
-    slotine_li_regressor,
-    standard_parameters,
-    torque_regressor,
-)
-from .robot import Robot, load_example_robot, load_scara
+from ..model import scara_regressor as sr
+from ..model.reduction import base_parameters, identify, random_sample
+from ..model.regressor import christoffel_coriolis_matrix, slotine_li_regressor, standard_parameters, torque_regressor
+from ..model.robot import Robot, load_example_robot
+from ..model.scara import load_scara
+from . import eq15
 
 log = logging.getLogger(__name__)
 
@@ -70,16 +65,16 @@ def printed_error(robot: Robot, *, samples: int = 200, seed: int = 7) -> dict:
         at q̇ = q̇r = 0 against M q̈r alone (no gravity), which isolate the inertia blocks.
     """
     gen = np.random.default_rng(seed)
-    th = paper.theta_as_printed(robot.parameters)
+    th = eq15.theta_as_printed(robot.parameters)
     err, ref, err_m, ref_m = [], [], [], []
     zero = np.zeros(4)
     for _ in range(samples):
         q, v, v_ref, a_ref = random_sample(robot, gen)
         tau = _reference(robot, q, v, v_ref, a_ref)
-        err.append(paper.regressor_as_printed(q, v, v_ref, a_ref) @ th - tau)
+        err.append(eq15.regressor_as_printed(q, v, v_ref, a_ref) @ th - tau)
         ref.append(tau)
         tau_m = _reference(robot, q, zero, zero, a_ref) - pin.computeGeneralizedGravity(robot.model, robot.data, q)
-        err_m.append(paper.regressor_as_printed(q, zero, zero, a_ref) @ th - tau_m)
+        err_m.append(eq15.regressor_as_printed(q, zero, zero, a_ref) @ th - tau_m)
         ref_m.append(tau_m)
     err, ref, err_m, ref_m = map(np.array, (err, ref, err_m, ref_m))
     return {
@@ -99,7 +94,7 @@ def identification(robot: Robot, *, samples: int = 500, seed: int = 11, noise_fr
     sqrt(diag(cov)), cov = (WᵀW)⁻¹ Wᵀ Σ W (WᵀW)⁻¹.
 
     Returns:
-        ``theta`` (true, :data:`scara_pin.paper.COLUMNS` order), ``noiseless_error``
+        ``theta`` (true, :data:`scara_pin.sr.COLUMNS` order), ``noiseless_error``
         max |θ̂ − θ| / max |θ|, ``noise_std`` per joint [N·m | N], ``estimate``, ``abs_error``,
         ``rel_error`` (None where θ = 0), ``std_error`` (predicted), and ``sigmas`` =
         max |θ̂ − θ| / standard error.
@@ -108,10 +103,10 @@ def identification(robot: Robot, *, samples: int = 500, seed: int = 11, noise_fr
     ys, taus = [], []
     for _ in range(samples):
         q, v, _, a = random_sample(robot, gen)
-        ys.append(paper.regressor(q, v, v, a))
+        ys.append(sr.regressor(q, v, v, a))
         taus.append(pin.rnea(robot.model, robot.data, q, v, a).copy())
     y, tau = np.array(ys), np.array(taus)
-    th = paper.theta(robot.parameters)
+    th = sr.theta(robot.parameters)
     noiseless = identify(y, tau)
     std = noise_fraction * np.sqrt(np.mean(tau**2, axis=0))
     noisy = identify(y, tau + gen.standard_normal(tau.shape) * std)
@@ -124,7 +119,7 @@ def identification(robot: Robot, *, samples: int = 500, seed: int = 11, noise_fr
     rel = [abs(e) / abs(t) if t != 0 else None for e, t in zip(err.tolist(), th.tolist())]
     return {
         "samples": samples,
-        "columns": list(paper.COLUMNS),
+        "columns": list(sr.COLUMNS),
         "theta": th.tolist(),
         "noiseless_error": float(np.abs(noiseless - th).max() / np.abs(th).max()),
         "noise_fraction": noise_fraction,
@@ -225,8 +220,8 @@ def regressor_report(*, samples: int = 20, seed: int = 2007, example_robots: boo
         checks += _identity_checks(name, robot, gen, samples)
 
     base = base_parameters(scara)
-    closed = paper.scara_grouping(scara)
-    checks.append(_check("numerical base rank = closed form (11)", "scara", abs(base.rank - len(paper.COLUMNS)), 0.0))
+    closed = sr.scara_grouping(scara)
+    checks.append(_check("numerical base rank = closed form (11)", "scara", abs(base.rank - len(sr.COLUMNS)), 0.0))
     t = closed[:, list(base.independent)]
     grouping_residual = float(np.abs(closed - t @ base.grouping).max())
     checks.append(
@@ -238,16 +233,16 @@ def regressor_report(*, samples: int = 20, seed: int = 2007, example_robots: boo
             detail=f"cond(T) = {np.linalg.cond(t):.3g}",
         )
     )
-    in_closed = base.expressed_in(closed, paper.COLUMNS)
+    in_closed = base.expressed_in(closed, sr.COLUMNS)
     col_err = ident_err = 0.0
     for _ in range(samples):
         q, v, v_ref, a_ref = random_sample(scara, gen)
-        y = paper.regressor(q, v, v_ref, a_ref)
+        y = sr.regressor(q, v, v_ref, a_ref)
         col_err = max(col_err, _relative(y - in_closed.regressor(slotine_li_regressor(scara, q, v, v_ref, a_ref)), y))
         ref = _reference(scara, q, v, v_ref, a_ref)
-        ident_err = max(ident_err, _relative(y @ paper.theta(scara.parameters) - ref, ref))
-    checks.append(_check("paper.regressor = Pinocchio base regressor, column by column", "scara", col_err, 1e-10))
-    checks.append(_check("paper.regressor θ = M q̈r + C q̇r + G", "scara", ident_err, IDENTITY_RTOL))
+        ident_err = max(ident_err, _relative(y @ sr.theta(scara.parameters) - ref, ref))
+    checks.append(_check("sr.regressor = Pinocchio base regressor, column by column", "scara", col_err, 1e-10))
+    checks.append(_check("sr.regressor θ = M q̈r + C q̇r + G", "scara", ident_err, IDENTITY_RTOL))
 
     printed = printed_error(scara)
     checks.append(
@@ -261,7 +256,7 @@ def regressor_report(*, samples: int = 20, seed: int = 2007, example_robots: boo
         )
     )
     wrong = disagreeing_entries(scara, gen, samples)
-    claimed = sorted(r.entry for r in paper.erratum() if r.kind == "entry")
+    claimed = sorted(r.entry for r in eq15.erratum() if r.kind == "entry")
     checks.append(
         {
             "check": "Eq. (15) entries that disagree with Pinocchio = erratum",
@@ -293,7 +288,7 @@ def regressor_report(*, samples: int = 20, seed: int = 2007, example_robots: boo
         "ok": ok,
         "printed_error": printed,
         "identification": ident,
-        "erratum": [dataclasses.asdict(r) for r in paper.erratum()],
+        "erratum": [dataclasses.asdict(r) for r in eq15.erratum()],
         "base_parameters": base.describe(),
     }
 
@@ -304,15 +299,15 @@ def disagreeing_entries(robot: Robot, gen: np.random.Generator, samples: int = 2
     The correct entry of printed column j is the column of its parameter in Pinocchio's base
     regressor expressed in the closed-form base parameters (ZZ3 and ZZ4: the ZZ3R column).
     """
-    closed = base_parameters(robot).expressed_in(paper.scara_grouping(robot), paper.COLUMNS)
-    index = [paper.COLUMNS.index(paper.PRINTED_TO_BASE[c]) for c in paper.PRINTED_COLUMNS]
+    closed = base_parameters(robot).expressed_in(sr.scara_grouping(robot), sr.COLUMNS)
+    index = [sr.COLUMNS.index(eq15.PRINTED_TO_BASE[c]) for c in eq15.PRINTED_COLUMNS]
     bad = np.zeros((4, 11), dtype=bool)
     for _ in range(samples):
         q, v, v_ref, a_ref = random_sample(robot, gen)
         correct = closed.regressor(slotine_li_regressor(robot, q, v, v_ref, a_ref))[:, index]
-        printed = paper.regressor_as_printed(q, v, v_ref, a_ref)
+        printed = eq15.regressor_as_printed(q, v, v_ref, a_ref)
         bad |= ~np.isclose(printed, correct, rtol=1e-9, atol=1e-9)
-    return sorted(paper.entry_id(i + 1, j + 1) for i, j in zip(*np.nonzero(bad)))
+    return sorted(eq15.entry_id(i + 1, j + 1) for i, j in zip(*np.nonzero(bad)))
 
 
 def _width(text: str) -> int:
@@ -367,7 +362,7 @@ def measured_markdown(robot: Robot | None = None) -> str:
     ident = identification(robot)
     units = ("N·m", "N·m", "N·m", "N")
     lines = [
-        f"Eq. (15) as printed with θ from Table 1 (Ia2 = Ia3 = 0, ZZ4 = {paper.nominal_zz4():.3g} kg·m²) against "
+        f"Eq. (15) as printed with θ from Table 1 (Ia2 = Ia3 = 0, ZZ4 = {eq15.nominal_zz4():.3g} kg·m²) against "
         f"Pinocchio's M q̈r + C q̇r + G, {pe['samples']} seeded states (q uniform within the limits; q̇, q̇r, q̈r "
         "~ N(0, 1) in SI units):",
         "",
@@ -381,7 +376,7 @@ def measured_markdown(robot: Robot | None = None) -> str:
     lines.append(f"| all | {pe['overall']:.2g} | | |")
     lines += [
         "",
-        f"Least squares on `paper.regressor` (q̇r = q̇, q̈r = q̈) from {ident['samples']} simulated torques: "
+        f"Least squares on `sr.regressor` (q̇r = q̇, q̈r = q̈) from {ident['samples']} simulated torques: "
         f"without noise the largest error is {ident['noiseless_error']:.1g} of max |θ|; with Gaussian noise of "
         f"{ident['noise_fraction']:.0%} of each joint's RMS torque (σ = "
         + ", ".join(f"{s:.2g}" for s in ident["noise_std"])

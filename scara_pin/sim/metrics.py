@@ -1,6 +1,6 @@
 """The paper's performance numbers, each defined precisely.
 
-All take a :class:`~scara_pin.results.SimulationResult` (or its arrays) and return floats in SI
+All take a :class:`~scara_pin.sim.results.SimulationResult` (or its arrays) and return floats in SI
 units. The Cartesian tracking error is e(t) = ‖x(t) − x_ref(t)‖ [m], the distance between the
 plant's tool and the reference's tool position (forward kinematics of q_d), at the
 controller's samples.
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .exceptions import InvalidInputError
+from ..exceptions import InvalidInputError
 from .results import SimulationResult
 
 #: Windows read off the paper's figures [s].

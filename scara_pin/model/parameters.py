@@ -58,7 +58,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import InvalidInputError, PhysicalConsistencyError
+from ..exceptions import InvalidInputError, PhysicalConsistencyError
 
 #: Arm lengths (Khalil–Dombre d2, d3) [m].
 D2 = 0.5

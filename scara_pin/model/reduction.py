@@ -1,50 +1,5 @@
-"""Regressors of any :class:`~scara_pin.robot.Robot`, built from Pinocchio, and their base parameters.
+"""Base parameters of any robot by numerical reduction, and least-squares identification.
 
-Standard parameters
--------------------
-For each body b (one per joint, ``model.inertias[b]``, fixed links merged) Pinocchio's ten
-dynamic parameters in its joint frame, in :meth:`pinocchio.Inertia.toDynamicParameters` order
-
-    π_b = (m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz)    [kg, kg·m ×3, kg·m² ×6],
-
-with (mx, my, mz) = m c the first moments and I the inertia about the joint-frame origin; then
-one rotor inertia per velocity degree of freedom (``model.armature``, [kg·m²] for a revolute,
-[kg] for a prismatic dof). π = (π_1, …, π_nb, Ia_1, …, Ia_nv), shape (10 nb + nv,).
-
-Torque regressor
-----------------
-RNEA is linear in π: τ = M(q) q̈ + C(q, q̇) q̇ + G(q) = Y(q, q̇, q̈) π. Pinocchio's
-``computeJointTorqueRegressor`` gives the body columns; it leaves ``model.armature`` out while
-its RNEA and CRBA add diag(Ia) q̈, so :func:`torque_regressor` appends diag(q̈).
-
-Slotine–Li regressor
---------------------
-Y(q, q̇, q̇r, q̈r) π = M(q) q̈r + C(q, q̇) q̇r + G(q) with q̇r ≠ q̇, where C is Pinocchio's
-``computeCoriolisMatrix`` (Ṁ − 2C skew-symmetric). That C is assembled body by body: with the
-body's spatial inertia I, velocity V = J q̇ and the "reference" motions W = J q̇r,
-A = J q̈r + J̇ q̇r − g (J̇ = Pinocchio's world-frame Jacobian derivative, columns V_j × S_j),
-
-    M q̈r + C q̇r + G = Σ_b J_bᵀ f_b,
-    f_b = I A + ½ [V ×* (I W) − I (V × W) + W ×* (I V)],
-
-which is what ``computeCoriolisMatrix`` computes (its B_b = ½ (V ×* I − I V×) + ½ (I V) ×̄*);
-at q̇r = q̇ it reduces to RNEA's f = I a + V ×* I V. f_b is linear in π_b, and with
-Φ(v, a) = ``pin.bodyRegressor(v, a)`` (Φ π_b = I a + v ×* I v) it reads
-
-    f_b = ¼ [Φ(V + W, 4 A − 2 V × W) − Φ(V − W, 0)] π_b,
-
-(polarisation of the quadratic v ×* I v), so :func:`slotine_li_regressor` needs only Pinocchio's
-kinematics, Jacobians and body regressor. ``method="linearity"`` builds each column instead
-from Pinocchio's own M, C and G of models whose inertias are set with
-``pin.Inertia.FromDynamicParameters`` (column k = f(π0 + e_k) − f(π0)); the tests show both
-equal M q̈r + C q̇r + G to 1e-10.
-
-For a fixed base with scalar joints (the SCARA, UR5) Pinocchio's C is the Christoffel-symbol
-C (:func:`christoffel_coriolis_matrix`, tested); with a free-flyer it is not (the base's
-velocity is a twist, not a coordinate derivative) and no Christoffel C exists.
-
-Base parameters
----------------
 :func:`base_parameters` stacks regressors (torque and/or Slotine–Li) at seeded random samples,
 W (N nv × n), and factors W P = Q R by Householder QR with column pivoting. A column is
 independent when |R_kk| > tolerance · |R_11| (default 1e-8: for the SCARA, UR5 and solo12 the dependent
@@ -61,178 +16,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ._validation import as_array, as_vector
-from .exceptions import InvalidInputError
+from .._validation import as_array, as_vector
+from ..exceptions import InvalidInputError
+from .regressor import _bodies, slotine_li_regressor, standard_parameter_names, standard_parameters, torque_regressor
 from .robot import Robot
-
-#: Names of Pinocchio's ten dynamic parameters of a body (toDynamicParameters order).
-BODY_PARAMETER_NAMES: tuple[str, ...] = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
 
 #: Default relative rank tolerance of :func:`base_parameters`.
 DEFAULT_TOLERANCE = 1e-8
-
-
-def _bodies(model: pin.Model) -> range:
-    return range(1, model.njoints)
-
-
-def standard_parameters(robot: Robot) -> np.ndarray:
-    """π = (π_1, …, π_nb, Ia_1, …, Ia_nv), shape (10 nb + nv,).
-
-    π_b = (m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz) of body b in its joint frame
-    [kg, kg·m, kg·m²] (inertia about the joint origin); Ia = ``model.armature`` [kg·m² | kg].
-    """
-    model = robot.model
-    parts = [np.asarray(model.inertias[b].toDynamicParameters()) for b in _bodies(model)]
-    parts.append(np.asarray(model.armature, dtype=float))
-    return np.concatenate(parts)
-
-
-def standard_parameter_names(robot: Robot) -> tuple[str, ...]:
-    """Names of :func:`standard_parameters`: ``"<joint>.<m|mx|…|Izz>"`` per body, then
-    ``"<joint>.Ia"`` per dof (``"<joint>.Ia[k]"`` for a joint with several dofs)."""
-    model = robot.model
-    names = [f"{model.names[b]}.{p}" for b in _bodies(model) for p in BODY_PARAMETER_NAMES]
-    for b in _bodies(model):
-        nv = model.joints[b].nv
-        names += [f"{model.names[b]}.Ia"] if nv == 1 else [f"{model.names[b]}.Ia[{k}]" for k in range(nv)]
-    return tuple(names)
-
-
-def _state(robot: Robot, q, **vectors) -> tuple[np.ndarray, ...]:
-    out = [as_vector("q", q, robot.model.nq)]
-    out += [as_vector(name, value, robot.model.nv) for name, value in vectors.items()]
-    return tuple(out)
-
-
-def torque_regressor(robot: Robot, q, v, a) -> np.ndarray:
-    """Y(q, q̇, q̈) with Y π = RNEA(q, q̇, q̈) = M q̈ + C q̇ + G, shape (nv, 10 nb + nv).
-
-    Columns: ``pin.computeJointTorqueRegressor`` (bodies), then diag(q̈) (rotor inertias).
-
-    Args:
-        robot: the robot.
-        q: configuration (nq,) [rad | m].
-        v: velocity (nv,) [rad/s | m/s].
-        a: acceleration (nv,) [rad/s² | m/s²].
-
-    Returns:
-        Y [units of τ per unit of π: N·m/kg, …]; rows in model order.
-    """
-    q, v, a = _state(robot, q, v=v, a=a)
-    body = pin.computeJointTorqueRegressor(robot.model, robot.data, q, v, a)
-    return np.hstack([body, np.diag(a)])
-
-
-def slotine_li_regressor(robot: Robot, q, v, v_ref, a_ref, *, method: str = "recursive") -> np.ndarray:
-    """Y(q, q̇, q̇r, q̈r) with Y π = M(q) q̈r + C(q, q̇) q̇r + G(q), shape (nv, 10 nb + nv).
-
-    C is Pinocchio's ``computeCoriolisMatrix``; see the module docstring for the body-level
-    formula f_b = I A + ½ [V ×* (I W) − I (V × W) + W ×* (I V)] and its regressor form. The
-    rotor-inertia columns are diag(q̈r). At q̇r = q̇, q̈r = q̈ this is :func:`torque_regressor`.
-
-    Args:
-        robot: the robot.
-        q: configuration (nq,) [rad | m].
-        v: velocity q̇ (nv,) [rad/s | m/s].
-        v_ref: reference velocity q̇r (nv,) [rad/s | m/s].
-        a_ref: reference acceleration q̈r (nv,) [rad/s² | m/s²].
-        method: ``"recursive"`` (Jacobians and ``pin.bodyRegressor``, body by body) or
-            ``"linearity"`` (each column from Pinocchio's CRBA, Coriolis matrix and gravity of
-            a model with that one parameter perturbed; slower, a reference).
-
-    Raises:
-        InvalidInputError: a wrong shape or a non-finite entry (named), an unknown method.
-    """
-    q, v, v_ref, a_ref = _state(robot, q, v=v, v_ref=v_ref, a_ref=a_ref)
-    if method == "recursive":
-        body = _slotine_li_recursive(robot.model, robot.data, q, v, v_ref, a_ref)
-    elif method == "linearity":
-        body = _slotine_li_by_linearity(robot.model, q, v, v_ref, a_ref)
-    else:
-        raise InvalidInputError("method", method, "'recursive' or 'linearity'")
-    return np.hstack([body, np.diag(a_ref)])
-
-
-def _slotine_li_recursive(model, data, q, v, v_ref, a_ref) -> np.ndarray:
-    world = pin.ReferenceFrame.WORLD
-    pin.computeJointJacobiansTimeVariation(model, data, q, v)
-    gravity = model.gravity.vector
-    out = np.zeros((model.nv, 10 * (model.njoints - 1)))
-    for b in _bodies(model):
-        jac = pin.getJointJacobian(model, data, b, world)
-        djac = pin.getJointJacobianTimeVariation(model, data, b, world)
-        to_local = data.oMi[b].inverse().toActionMatrix()
-        jac_local = to_local @ jac
-        vel = pin.Motion(jac_local @ v)
-        ref = pin.Motion(jac_local @ v_ref)
-        acc = pin.Motion(to_local @ (jac @ a_ref + djac @ v_ref - gravity))
-        plus = pin.bodyRegressor(vel + ref, acc * 4.0 - vel.cross(ref) * 2.0)
-        minus = pin.bodyRegressor(vel - ref, pin.Motion.Zero())
-        out[:, 10 * (b - 1) : 10 * b] = 0.25 * (jac_local.T @ (plus - minus))
-    return out
-
-
-#: Reference body of the linearity method: 1 kg at the origin, unit inertia (physical).
-_REFERENCE_BODY = np.array([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0])
-
-
-def _slotine_li_by_linearity(model, q, v, v_ref, a_ref) -> np.ndarray:
-    work = model.copy()
-    work.armature = np.zeros(model.nv)
-    data = work.createData()
-    reference = pin.Inertia.FromDynamicParameters(_REFERENCE_BODY)
-
-    def evaluate() -> np.ndarray:
-        mass = pin.crba(work, data, q)
-        mass = np.triu(mass) + np.triu(mass, 1).T
-        coriolis = pin.computeCoriolisMatrix(work, data, q, v)
-        return mass @ a_ref + coriolis @ v_ref + pin.computeGeneralizedGravity(work, data, q)
-
-    for b in _bodies(model):
-        work.inertias[b] = reference
-    base = evaluate()
-    out = np.zeros((model.nv, 10 * (model.njoints - 1)))
-    for b in _bodies(model):
-        for k in range(10):
-            work.inertias[b] = pin.Inertia.FromDynamicParameters(_REFERENCE_BODY + np.eye(10)[k])
-            out[:, 10 * (b - 1) + k] = evaluate() - base
-        work.inertias[b] = reference
-    return out
-
-
-def christoffel_coriolis_matrix(robot: Robot, q, v) -> np.ndarray:
-    """The Christoffel-symbol Coriolis matrix C_ij = Σ_k Γ_ijk q̇_k, (nv, nv).
-
-    Γ_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), with ∂M/∂q_k exact from Pinocchio's RNEA
-    derivatives at q̇ = 0: ∂(M e_j)/∂q = ∂RNEA(q, 0, e_j)/∂q − ∂RNEA(q, 0, 0)/∂q.
-
-    Args:
-        robot: a robot whose configuration is a vector space (nq = nv; e.g. a fixed base with
-            revolute and prismatic joints).
-        q: configuration (nq,) [rad | m].
-        v: velocity (nv,) [rad/s | m/s].
-
-    Returns:
-        C [kg·m²/s, …], the unique C with Ṁ − 2C skew-symmetric and C(q, v) w = C(q, w) v.
-
-    Raises:
-        InvalidInputError: nq ≠ nv (free flyers, spherical or continuous joints), bad q, v.
-    """
-    model = robot.model
-    if model.nq != model.nv:
-        raise InvalidInputError(
-            "robot", robot.name, "a configuration space with nq = nv", f"nq = {model.nq}, nv = {model.nv}"
-        )
-    q, v = _state(robot, q, v=v)
-    n = model.nv
-    zero = np.zeros(n)
-    d0 = pin.computeRNEADerivatives(model, robot.data, q, zero, zero)[0].copy()
-    dmass = np.empty((n, n, n))  # dmass[i, j, k] = ∂M_ij / ∂q_k
-    for j in range(n):
-        dmass[:, j, :] = pin.computeRNEADerivatives(model, robot.data, q, zero, np.eye(n)[j])[0] - d0
-    gamma = 0.5 * (dmass + np.einsum("ikj->ijk", dmass) - np.einsum("jki->ijk", dmass))
-    return np.einsum("ijk,k->ij", gamma, v)
 
 
 def pivoted_qr(a) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -455,7 +245,7 @@ def base_parameters(
 
     Returns:
         The reduction; for the SCARA, rank 11 (``tests/test_regressor.py`` shows it equals the
-        Khalil–Dombre grouping of :mod:`scara_pin.parameters`).
+        Khalil–Dombre grouping of :mod:`scara_pin.model.parameters`).
     """
     names = standard_parameter_names(robot)
     n = len(names)

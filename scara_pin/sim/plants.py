@@ -1,6 +1,6 @@
 """Plants for the uncertainty study: the SCARA with other base parameters or a payload.
 
-A plant is a separate :class:`~scara_pin.robot.Robot` (own model and data); the controller
+A plant is a separate :class:`~scara_pin.model.robot.Robot` (own model and data); the controller
 keeps its nominal one. Every plant is built from rigid bodies (positive masses, positive
 definite central inertias obeying the triangle inequality); base parameters that no rigid SCARA
 has are refused with :class:`~scara_pin.exceptions.PhysicalConsistencyError`.
@@ -14,10 +14,10 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from .dynamics import scara_base_parameters
-from .exceptions import InvalidInputError, PhysicalConsistencyError
-from .parameters import NOMINAL_BASE, TABLE1, Payload, fit_free_choices, perturb, scara_link_inertias
-from .robot import Robot
+from ..exceptions import InvalidInputError, PhysicalConsistencyError
+from ..model.parameters import NOMINAL_BASE, TABLE1, Payload, fit_free_choices, perturb, scara_link_inertias
+from ..model.robot import Robot
+from ..model.scara import scara_base_parameters
 
 
 def scara_plant(
@@ -32,7 +32,7 @@ def scara_plant(
     Args:
         nominal: the nominal SCARA (its geometry, limits and tool frame are kept).
         base: base parameters by name; missing names keep their nominal values.
-        payload: a :class:`~scara_pin.parameters.Payload` rigidly attached to the tool frame.
+        payload: a :class:`~scara_pin.model.parameters.Payload` rigidly attached to the tool frame.
         name: the plant's name.
 
     Returns:

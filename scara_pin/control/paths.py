@@ -11,7 +11,7 @@ circle keeps turning, the polyline runs on along its segments, the hold holds); 
 the length of the run the paper simulates.
 
 :class:`JointReference` turns a path into joint references through the analytic inverse
-kinematics and the task Jacobian J(q) (:mod:`scara_pin.kinematics`)::
+kinematics and the task Jacobian J(q) (:mod:`scara_pin.model.kinematics`)::
 
     q_d = IK(x_d),   q̇_d = J(q_d)⁻¹ ẋ_d,   q̈_d = J(q_d)⁻¹ (ẍ_d − J̇(q_d, q̇_d) q̇_d).
 
@@ -29,22 +29,13 @@ the same margins (q1 = ∓36.9°, q3 = ∓90° for φ = 0); z = 0.07 m is the mi
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from ._validation import as_array, as_vector, positive_scalar
-from .exceptions import InvalidInputError, NonFiniteError, ShapeError
-from .kinematics import (
-    Elbow,
-    ScaraKinematics,
-    _check_not_singular,
-    _elbow_sign,
-    _task_jacobian_derivatives,
-    _task_jacobians,
-)
-from .robot import Robot
+from .._validation import as_array, as_vector, positive_scalar
+from ..exceptions import InvalidInputError, NonFiniteError, ShapeError
 
 Pose = tuple[float, float, float, float]
 
@@ -336,145 +327,3 @@ PAPER_CIRCLE = Circle()
 PAPER_POLYLINE = Polyline()
 #: The regulation pose of the disturbance experiment: :data:`WORKSPACE_CENTRE`.
 PAPER_HOLD = Hold()
-
-
-@dataclass(frozen=True, kw_only=True, eq=False)
-class JointReference:
-    """Joint references (q_d, q̇_d, q̈_d) of a task-space path for the SCARA.
-
-    ::
-
-        q_d = IK(x_d),   q̇_d = J(q_d)⁻¹ ẋ_d,   q̈_d = J(q_d)⁻¹ (ẍ_d − J̇(q_d, q̇_d) q̇_d)
-
-    with the analytic inverse kinematics on the chosen elbow branch and Pinocchio's task
-    Jacobian and its derivative (:mod:`scara_pin.kinematics`). The geometry is read from the
-    robot once, on construction. Calling the object with a scalar time costs ≈ 50 µs (a 1 kHz
-    simulator's tick); with an array of N times it is vectorised except for the per-sample
-    Jacobians.
-
-    On construction the path is checked on [0, duration] every ``check_dt``: every sample must
-    be reachable on the branch and away from the elbow singularity, so that a bad placement
-    fails at once, naming the time. Calls outside the checked samples raise the same errors.
-
-    Attributes:
-        robot: the SCARA whose model defines IK and J (the controller's nominal robot).
-        path: a :class:`TaskPath` (:class:`Circle`, :class:`Polyline`, :class:`Hold`, …).
-        elbow: ``"right"`` (q2 > 0) or ``"left"`` (q2 < 0).
-        check_dt: step [s] of the check on construction; ``None`` skips it.
-
-    Raises:
-        UnreachableTargetError: a sample of the path is outside the workspace (argument ``path``).
-        SingularityError: a sample needs |q2| < :data:`~scara_pin.kinematics.ELBOW_SINGULARITY_THRESHOLD`.
-        InvalidInputError: bad ``elbow`` or ``check_dt``, a path without ``evaluate`` and
-            ``duration``, or a robot that is not a SCARA.
-    """
-
-    robot: Robot
-    path: TaskPath
-    elbow: Elbow = "right"
-    check_dt: float | None = 1e-3
-    _geometry: ScaraKinematics = field(init=False, repr=False)
-    _sign: int = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "_sign", _elbow_sign(self.elbow))
-        if not isinstance(self.path, TaskPath):
-            raise InvalidInputError("path", self.path, "a path with evaluate(t) and duration (a TaskPath)")
-        object.__setattr__(self, "_geometry", ScaraKinematics.from_robot(self.robot))
-        if self.check_dt is not None:
-            dt = positive_scalar("check_dt", self.check_dt)
-            t = np.arange(round(positive_scalar("path.duration", self.path.duration) / dt) + 1) * dt
-            self.configuration(t)
-
-    def configuration(self, t: Any) -> np.ndarray:
-        """q_d(t) only, shape (4,) or (N, 4) [rad, rad, rad, m]."""
-        tt, single = _times(t)
-        x, _, _ = self.path.evaluate(tt)
-        q = self._solve(tt, x)
-        return q[0] if single else q
-
-    def _solve(self, tt: np.ndarray, x: np.ndarray) -> np.ndarray:
-        q = self._geometry.solve(x, self._sign, argument="path", times=tt)
-        _check_not_singular(q, argument="path", values=x, times=tt)
-        return q
-
-    def __call__(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q_d, q̇_d, q̈_d) at t [s]: each (4,) for a scalar t, (N, 4) for t of shape (N,).
-
-        Units [rad, rad, rad, m], [rad/s, …, m/s], [rad/s², …, m/s²]. At the polyline's corner
-        the right-hand limits (see :class:`Polyline`).
-        """
-        tt, single = _times(t)
-        x, xd, xdd = self.path.evaluate(tt)
-        q = self._solve(tt, x)
-        jac = _task_jacobians(self.robot, q)
-        if tt.size == 1:  # a simulator's tick: skip the batched machinery
-            qd = np.linalg.solve(jac[0], xd[0])[None]
-            jdot = _task_jacobian_derivatives(self.robot, q, qd)
-            qdd = np.linalg.solve(jac[0], xdd[0] - jdot[0] @ qd[0])[None]
-        else:
-            qd = np.linalg.solve(jac, xd[..., None])[..., 0]
-            jdot = _task_jacobian_derivatives(self.robot, q, qd)
-            rhs = xdd - np.einsum("nij,nj->ni", jdot, qd)
-            qdd = np.linalg.solve(jac, rhs[..., None])[..., 0]
-        return _shape(q, qd, qdd, single)
-
-
-@dataclass(frozen=True, kw_only=True, eq=False)
-class JointSine:
-    """A joint-space reference q_d(t) = centre + amplitude ∘ sin(ω t + phase), for any robot
-    with nq = nv (regulation tests, excitation for identification, benchmarks).
-
-    Attributes:
-        centre: (n,) [rad | m]; amplitude: (n,) [rad | m]; angular_velocity: ω > 0 [rad/s];
-        phase: (n,) [rad] (default zeros).
-    """
-
-    centre: Any
-    amplitude: Any
-    angular_velocity: float = 2.0
-    phase: Any = None
-
-    def __post_init__(self) -> None:
-        centre = as_array("centre", self.centre, (None,))
-        n = centre.shape[0]
-        object.__setattr__(self, "centre", centre)
-        object.__setattr__(self, "amplitude", as_array("amplitude", self.amplitude, (n,)))
-        phase = np.zeros(n) if self.phase is None else as_array("phase", self.phase, (n,))
-        object.__setattr__(self, "phase", phase)
-        object.__setattr__(self, "angular_velocity", positive_scalar("angular_velocity", self.angular_velocity))
-
-    def __call__(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q_d, q̇_d, q̈_d) at t [s]: each (n,) for a scalar t, (N, n) for t of shape (N,)."""
-        tt, single = _times(t)
-        w = self.angular_velocity
-        arg = w * tt[:, None] + self.phase
-        s, c = np.sin(arg), np.cos(arg)
-        q, v, a = self.centre + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w * w * s
-        return (q[0], v[0], a[0]) if single else (q, v, a)
-
-
-def joint_reference(
-    robot: Robot, path: TaskPath, t: Any, *, elbow: Elbow = "right"
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(q_d, q̇_d, q̈_d) of ``path`` at t [s], each (4,) or (N, 4); see :class:`JointReference`.
-
-    A one-off convenience: it checks only the requested times. For repeated queries (a
-    simulator's ticks) build a :class:`JointReference` once.
-    """
-    return JointReference(robot=robot, path=path, elbow=elbow, check_dt=None)(t)
-
-
-__all__ = [
-    "Circle",
-    "Hold",
-    "JointReference",
-    "JointSine",
-    "PAPER_CIRCLE",
-    "PAPER_HOLD",
-    "PAPER_POLYLINE",
-    "Polyline",
-    "TaskPath",
-    "WORKSPACE_CENTRE",
-    "joint_reference",
-]

@@ -41,9 +41,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ._validation import as_array, as_vector, positive_scalar
-from .exceptions import InvalidInputError, ShapeError, ViewerError
-from .robot import Robot
+from .._validation import as_array, as_vector, positive_scalar
+from ..exceptions import InvalidInputError, ShapeError, ViewerError
+from ..model.robot import Robot
 
 log = logging.getLogger(__name__)
 
@@ -935,7 +935,7 @@ def show_result(
 ) -> RobotViewer:
     """Show a simulation result: the robot's motion with the desired and executed tool paths.
 
-    ``result`` is any object with these attributes (``scara_pin.results.SimulationResult``
+    ``result`` is any object with these attributes (``scara_pin.sim.results.SimulationResult``
     has them):
 
     - ``t``: sample times, (N,) [s], strictly increasing;
@@ -964,7 +964,7 @@ def show_result(
             )
     if viewer is None:
         if robot is None:
-            from .robot import load_scara
+            from ..model.scara import load_scara
 
             robot = load_scara()
         viewer = RobotViewer(robot) if html is not None else live_viewer(robot)
@@ -1084,7 +1084,7 @@ def demo_result(robot: Robot | None = None, *, duration: float = 4.0, rate: floa
         rate: samples per second [1/s].
     """
     if robot is None:
-        from .robot import load_scara
+        from ..model.scara import load_scara
 
         robot = load_scara()
     t, q_desired = demo_motion(robot, duration=duration, rate=rate)

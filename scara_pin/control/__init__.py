@@ -1,0 +1,51 @@
+"""What the controller computes from a measurement: the protocol, the laws, paths and references.
+
+Controllers see only their own nominal :class:`~scara_pin.model.Robot` and the measurement,
+never the plant (:mod:`scara_pin.sim`).
+"""
+
+from .computed_torque import PAPER_KP, PAPER_KV, ComputedTorqueController
+from .controller import Controller, ReferencePoint, diagonal_gain, odd_power
+from .paths import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, Circle, Hold, Polyline, TaskPath
+from .references import JointReference, JointSine, TabulatedReference, hold, joint_reference
+from .terminal_sliding import (
+    DEFAULT_EPSILON,
+    PAPER_K,
+    PAPER_LAMBDA,
+    PAPER_P,
+    PAPER_R,
+    PAPER_RHO,
+    TerminalSlidingController,
+    terminal_power,
+)
+
+__all__ = [
+    "DEFAULT_EPSILON",
+    "PAPER_CIRCLE",
+    "PAPER_HOLD",
+    "PAPER_K",
+    "PAPER_KP",
+    "PAPER_KV",
+    "PAPER_LAMBDA",
+    "PAPER_P",
+    "PAPER_POLYLINE",
+    "PAPER_R",
+    "PAPER_RHO",
+    "WORKSPACE_CENTRE",
+    "Circle",
+    "ComputedTorqueController",
+    "Controller",
+    "Hold",
+    "JointReference",
+    "JointSine",
+    "Polyline",
+    "ReferencePoint",
+    "TabulatedReference",
+    "TaskPath",
+    "TerminalSlidingController",
+    "diagonal_gain",
+    "hold",
+    "joint_reference",
+    "odd_power",
+    "terminal_power",
+]

@@ -1,0 +1,177 @@
+"""Robot: a Pinocchio model and data with a tool frame and nominal parameters.
+
+:func:`load_urdf` loads any URDF into a :class:`Robot` (also those of example-robot-data, see
+:func:`load_example_robot`); the SCARA of the paper is :func:`scara_pin.model.scara.load_scara`.
+Each file is parsed twice: by yourdfpy, to check it (:mod:`scara_pin.model.urdf_check`:
+structure and physical consistency, with errors naming the link), and by Pinocchio, to build
+the model.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .._validation import as_vector
+from ..exceptions import InvalidInputError, URDFError
+from .urdf_check import check_urdf
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A robot: Pinocchio model and data, tool frame, nominal parameters.
+
+    Attributes:
+        name: a short name.
+        model: the Pinocchio model (joint order = ``model.names[1:]``).
+        data: a Pinocchio data for ``model`` (scratch space; not thread-safe).
+        tool_frame: name of the frame whose position the task-space functions use.
+        tool_frame_id: its index in ``model.frames``.
+        source: the URDF path, or ``"<string>"``.
+        package_dirs: directories searched for meshes (for visualisation).
+        parameters: nominal parameters by name (for the SCARA: the base parameters of
+            :mod:`scara_pin.model.parameters`; empty for other robots).
+    """
+
+    name: str
+    model: pin.Model
+    data: pin.Data
+    tool_frame: str
+    tool_frame_id: int
+    source: str
+    package_dirs: tuple[str, ...] = ()
+    parameters: Mapping[str, float] = field(default_factory=dict)
+
+    @property
+    def nq(self) -> int:
+        """Size of a configuration vector."""
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        """Size of a velocity (and torque) vector."""
+        return self.model.nv
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the joints with degrees of freedom, in model order."""
+        return [self.model.names[i] for i in range(1, self.model.njoints) if self.model.nvs[i] > 0]
+
+    def copy(self, *, name: str | None = None, parameters: Mapping[str, float] | None = None) -> Robot:
+        """An independent copy (own model and data), e.g. a plant to perturb."""
+        model = self.model.copy()
+        return Robot(
+            name=name or self.name,
+            model=model,
+            data=model.createData(),
+            tool_frame=self.tool_frame,
+            tool_frame_id=self.tool_frame_id,
+            source=self.source,
+            package_dirs=self.package_dirs,
+            parameters=dict(self.parameters if parameters is None else parameters),
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"Robot(name={self.name!r}, nq={self.nq}, nv={self.nv}, "
+            f"tool_frame={self.tool_frame!r}, source={self.source!r})"
+        )
+
+
+def load_urdf(
+    path: str | os.PathLike[str],
+    *,
+    tool_frame: str | None = None,
+    package_dirs: Sequence[str | os.PathLike[str]] = (),
+    floating_base: bool = False,
+    armature: Sequence[float] | np.ndarray | None = None,
+    name: str | None = None,
+    check: bool = True,
+    parameters: Mapping[str, float] | None = None,
+) -> Robot:
+    """Load a URDF into a :class:`Robot`.
+
+    Args:
+        path: the URDF file.
+        tool_frame: the frame used as the tool; default the last frame of the model (the
+            deepest link of the last chain).
+        package_dirs: where ``package://`` meshes are looked up (only for visualisation).
+        floating_base: add a free-flyer root joint (then nq = nv + 1).
+        armature: rotor inertias, shape (nv,) [kg·m² for revolute, kg for prismatic joints];
+            URDF has no tag for them, so they are set on ``model.armature``. Default zeros.
+        name: the robot's name (default: the URDF's).
+        check: parse with yourdfpy and check the file first (see :func:`check_urdf`).
+        parameters: nominal parameters to attach.
+
+    Raises:
+        URDFError, PhysicalConsistencyError: the file is malformed or physically impossible.
+        InvalidInputError: missing file, unknown tool frame, wrong armature shape.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidInputError("path", str(path), "an existing URDF file")
+    if check:
+        check_urdf(path)
+    try:
+        if floating_base:
+            model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+        else:
+            model = pin.buildModelFromUrdf(str(path))
+    except (RuntimeError, ValueError) as exc:
+        raise URDFError(str(path), None, f"Pinocchio cannot build a model from it: {exc}") from None
+    return finish_robot(model, str(path), tool_frame, package_dirs, armature, name, parameters)
+
+
+def finish_robot(model, source, tool_frame, package_dirs, armature, name, parameters) -> Robot:
+    """A :class:`Robot` from a built Pinocchio model: armature set, tool frame checked."""
+    if armature is not None:
+        arm = as_vector("armature", armature, model.nv)
+        if np.any(arm < 0):
+            raise InvalidInputError("armature", arm, "rotor inertias ≥ 0")
+        model.armature = arm.copy()
+    if tool_frame is None:
+        tool_frame = model.frames[len(model.frames) - 1].name
+    if not model.existFrame(tool_frame):
+        raise InvalidInputError(
+            "tool_frame", tool_frame, f"a frame of the model, one of {[f.name for f in model.frames]}"
+        )
+    return Robot(
+        name=name or model.name,
+        model=model,
+        data=model.createData(),
+        tool_frame=tool_frame,
+        tool_frame_id=model.getFrameId(tool_frame),
+        source=source,
+        package_dirs=tuple(str(p) for p in package_dirs),
+        parameters=dict(parameters or {}),
+    )
+
+
+def load_example_robot(name: str, *, tool_frame: str | None = None) -> Robot:
+    """A robot shipped by example-robot-data (e.g. ``"ur5"``, ``"panda"``, ``"solo12"``).
+
+    Loaded through :func:`load_urdf` from the package's URDF, with a free-flyer base where the
+    package declares one.
+    """
+    from example_robot_data.robots_loader import ROBOTS
+
+    if name not in ROBOTS:
+        raise InvalidInputError("name", name, f"a robot of example-robot-data, one of {sorted(ROBOTS)}")
+    loader = ROBOTS[name]()
+    return load_urdf(
+        loader.df_path,
+        tool_frame=tool_frame,
+        # "package://example-robot-data/robots/..." resolves against model_path/../.. (as the
+        # package's own loader does); model_path itself is kept for plain relative lookups.
+        package_dirs=[loader.model_path, os.path.normpath(os.path.join(loader.model_path, "..", ".."))],
+        floating_base=bool(loader.free_flyer),
+        name=name,
+    )

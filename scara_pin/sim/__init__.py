@@ -1,0 +1,19 @@
+"""What the plant does: plants with their own parameters, the sampled-data simulator, results, metrics."""
+
+from . import metrics
+from .disturbances import MeasurementNoise, PositionKick
+from .plants import perturbed_plant, random_plants, scara_plant
+from .results import SimulationResult
+from .simulate import DEFAULT_SUBSTEPS, simulate
+
+__all__ = [
+    "DEFAULT_SUBSTEPS",
+    "MeasurementNoise",
+    "PositionKick",
+    "SimulationResult",
+    "metrics",
+    "perturbed_plant",
+    "random_plants",
+    "scara_plant",
+    "simulate",
+]
