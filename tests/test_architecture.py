@@ -1,0 +1,105 @@
+"""The package layout keeps its promises: imports point one way, no cycles, small modules.
+
+Layers, upstream first: the shared base (exceptions, _validation, _optional) ← model ← control
+← sim ← study ← viz ← cli. A module may import its own layer and the layers upstream of it,
+never downstream; within a layer the module-level imports form no cycle; and no function-level
+import of a scara_pin module hides one (only the CLI defers its subcommands' imports, to start
+fast). Every module stays under about 400 lines.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "scara_pin"
+LAYERS = {"_base": 0, "model": 1, "control": 2, "sim": 3, "study": 4, "viz": 5, "cli": 6}
+MAX_LINES = 420
+
+
+def _modules() -> dict[str, Path]:
+    return {
+        ".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts): p
+        for p in sorted(PACKAGE.rglob("*.py"))
+        if p.name != "__init__.py" or p.parent != PACKAGE
+    }
+
+
+def _layer(module: str) -> int:
+    parts = module.split(".")
+    if len(parts) < 2:
+        return LAYERS["_base"]
+    return LAYERS.get(parts[1], LAYERS["_base"])
+
+
+def _imports(module: str, path: Path) -> list[tuple[str, bool, int]]:
+    """(imported scara_pin module, at module level?, line) for each import in the file."""
+    tree = ast.parse(path.read_text())
+    package = module.split(".")[:-1] if path.name != "__init__.py" else module.split(".")
+    top_level = {id(node) for node in tree.body}
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[: len(package) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            names = [target] if node.module else [f"{target}.{a.name}" for a in node.names]
+        elif isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        else:
+            continue
+        for name in names:
+            if name.split(".")[0] == "scara_pin":
+                found.append((name, id(node) in top_level, node.lineno))
+    return found
+
+
+MODULES = _modules()
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_imports_point_upstream_only(module):
+    here = _layer(module)
+    for target, _, line in _imports(module, MODULES[module]):
+        assert _layer(target) <= here, f"{module}:{line} imports {target}, which is downstream of it"
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if not m.endswith("cli")))
+def test_no_function_level_import_of_the_package(module):
+    hidden = [(t, line) for t, top, line in _imports(module, MODULES[module]) if not top]
+    assert hidden == [], f"{module} imports scara_pin modules inside functions: {hidden}"
+
+
+def test_module_level_imports_have_no_cycle():
+    graph = {m: set() for m in MODULES}
+    for module, path in MODULES.items():
+        for target, top, _ in _imports(module, path):
+            for candidate in (target, target.rsplit(".", 1)[0]):
+                if candidate in graph and candidate != module and top:
+                    graph[module].add(candidate)
+                    break
+    state: dict[str, int] = {}
+
+    def visit(node: str, stack: list[str]) -> None:
+        state[node] = 1
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == 1:
+                cycle = stack[stack.index(nxt) :] + [nxt] if nxt in stack else [node, nxt]
+                raise AssertionError("import cycle: " + " -> ".join(cycle))
+            if nxt not in state:
+                visit(nxt, stack + [nxt])
+        state[node] = 2
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_modules_stay_small(module):
+    lines = len(MODULES[module].read_text().splitlines())
+    assert lines <= MAX_LINES, f"{module} has {lines} lines (keep modules under about 400)"
