@@ -30,3 +30,17 @@ urdf: $(STAMP)
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache
+
+# The API reference from the docstrings (docs/api), warnings as errors, into build/docs/.
+# The doc tools (docs/api/requirements.txt) are installed into .venv on first use.
+DOCS_STAMP := $(VENV)/.docs-installed
+DOCS_OUT := build/docs
+
+$(DOCS_STAMP): $(STAMP) docs/api/requirements.txt
+	$(PY) -m pip install --quiet -r docs/api/requirements.txt
+	touch $(DOCS_STAMP)
+
+.PHONY: docs
+docs: $(DOCS_STAMP)
+	rm -rf $(DOCS_OUT)
+	$(PY) -m sphinx -W --keep-going -b html docs/api $(DOCS_OUT)
