@@ -162,7 +162,7 @@ _CODE_SPAN = re.compile(r"``.+?``|(?::[\w:.+-]+:)?`[^`]+`_{0,2}")
 
 
 def _escape_bars(line: str) -> str:
-    """``line`` with each ``|`` outside code spans and roles escaped as ``\\|``."""
+    r"""``line`` with each ``|`` outside code spans and roles escaped as ``\|``."""
     out, last = [], 0
     for span in _CODE_SPAN.finditer(line):
         out.append(line[last : span.start()].replace("|", "\\|"))
