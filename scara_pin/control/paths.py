@@ -10,7 +10,7 @@ returns (x, ẋ, ẍ), each of shape (4,) or (N, 4). A path is defined for every
 circle keeps turning, the polyline runs on along its segments, the hold holds); ``duration`` is
 the length of the run the paper simulates.
 
-:class:`JointReference` turns a path into joint references through the analytic inverse
+:class:`~scara_pin.control.references.JointReference` turns a path into joint references through the analytic inverse
 kinematics and the task Jacobian J(q) (:mod:`scara_pin.model.kinematics`)::
 
     q_d = IK(x_d),   q̇_d = J(q_d)⁻¹ ẋ_d,   q̈_d = J(q_d)⁻¹ (ẍ_d − J̇(q_d, q̇_d) q̇_d).
@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector, positive_scalar
 from ..exceptions import InvalidInputError, NonFiniteError, ShapeError
@@ -57,7 +58,7 @@ _PAPER_START: Pose = (
 )
 
 
-def _times(t: Any) -> tuple[np.ndarray, bool]:
+def _times(t: ArrayLike) -> tuple[np.ndarray, bool]:
     """Times as a finite (N,) array [s], and whether a scalar was given."""
     try:
         arr = np.asarray(t, dtype=float)
@@ -70,25 +71,28 @@ def _times(t: Any) -> tuple[np.ndarray, bool]:
     return arr.reshape(-1), arr.ndim == 0
 
 
-def _pose(name: str, value: Any) -> Pose:
+def _pose(name: str, value: object) -> Pose:
+    """``value`` as a finite pose (x, y, z, φ) of floats [m, m, m, rad], checked as ``name``."""
     return tuple(float(x) for x in as_vector(name, value, 4))  # type: ignore[return-value]
 
 
-def _finite(name: str, value: Any) -> float:
+def _finite(name: str, value: object) -> float:
+    """``value`` as a finite float, checked as ``name``."""
     return float(as_array(name, value, ()))
 
 
-def _shape(x: np.ndarray, xd: np.ndarray, xdd: np.ndarray, single: bool):
+def _shape(x: np.ndarray, xd: np.ndarray, xdd: np.ndarray, single: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x, ẋ, ẍ) as given, shapes (N, 4), or their single rows (4,) when ``single``."""
     return (x[0], xd[0], xdd[0]) if single else (x, xd, xdd)
 
 
 @runtime_checkable
 class TaskPath(Protocol):
-    """What :class:`JointReference` needs of a path."""
+    """What :class:`~scara_pin.control.references.JointReference` needs of a path."""
 
     duration: float
 
-    def evaluate(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_d, ẋ_d, ẍ_d) at t [s], each (4,) for a scalar t or (N, 4) for t of shape (N,)."""
         ...
 
@@ -98,7 +102,7 @@ class _PathMethods:
 
     duration: float
 
-    def evaluate(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover
         raise NotImplementedError
 
     def times(self, dt: float = 1e-3) -> np.ndarray:
@@ -178,7 +182,7 @@ class Circle(_PathMethods):
         """Tangential speed R |ω| [m/s]."""
         return self.radius * abs(self.angular_velocity)
 
-    def evaluate(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_d, ẋ_d, ẍ_d) at t [s] (scalar or (N,)); each (4,) or (N, 4) [m, rad; /s; /s²]."""
         tt, single = _times(t)
         r, w = self.radius, self.angular_velocity
@@ -254,7 +258,7 @@ class Polyline(_PathMethods):
         object.__setattr__(self, "corner_time", tc)
 
     @classmethod
-    def with_corner_at(cls, corner: Any, **kwargs: Any) -> Polyline:
+    def with_corner_at(cls, corner: ArrayLike, **kwargs: Any) -> Polyline:
         """The polyline whose corner (reached at ``corner_time``) is the pose ``corner`` (4,).
 
         Args:
@@ -280,7 +284,7 @@ class Polyline(_PathMethods):
         c[:2] += self.speed * self.corner_time * self.directions[0]
         return c
 
-    def evaluate(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_d, ẋ_d, ẍ_d) at t [s] (scalar or (N,)); each (4,) or (N, 4) [m, rad; /s; /s²]."""
         tt, single = _times(t)
         u = self.speed * self.directions  # velocities of the two segments [m/s]
@@ -312,7 +316,7 @@ class Hold(_PathMethods):
         object.__setattr__(self, "pose", _pose("pose", self.pose))
         object.__setattr__(self, "duration", positive_scalar("duration", self.duration))
 
-    def evaluate(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_d, ẋ_d, ẍ_d) at t [s] (scalar or (N,)); each (4,) or (N, 4)."""
         tt, single = _times(t)
         n = tt.size

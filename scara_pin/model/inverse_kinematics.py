@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..exceptions import InvalidInputError, SingularityError, SingularityWarning, UnreachableTargetError
 from .kinematics import _REACH_RTOL, ELBOW_SINGULARITY_THRESHOLD, Elbow, _elbow_sign, _rows
@@ -58,7 +59,7 @@ class ScaraKinematics:
 
         Raises:
             InvalidInputError: the model is not a SCARA chain (see
-                :func:`scara_pin.model.dynamics.scara_geometry`), or the tool frame is not attached to
+                :func:`scara_pin.model.scara.scara_geometry`), or the tool frame is not attached to
                 joint 4 or is tilted (its z axis not vertical).
         """
         d2, d3 = scara_geometry(robot)
@@ -93,7 +94,9 @@ class ScaraKinematics:
         """Radius [m] of the circle the axis of joint 3 traces at |q2| = ``q2_limit`` [rad]."""
         return math.sqrt(self.d2**2 + self.d3**2 + 2 * self.d2 * self.d3 * math.cos(q2_limit))
 
-    def solve(self, poses: np.ndarray, sign: int, *, argument: str = "pose", times: np.ndarray | None = None):
+    def solve(
+        self, poses: np.ndarray, sign: int, *, argument: str = "pose", times: np.ndarray | None = None
+    ) -> np.ndarray:
         """Vectorised analytic IK of poses (N, 4) on branch ``sign``; returns q (N, 4).
 
         Every sample is checked against the workspace; the first failing sample raises.
@@ -154,13 +157,23 @@ class ScaraKinematics:
             return None
         return np.array(q)
 
-    def _explain(self, poses, sign, q, r, c2, q1_other, argument, times) -> None:
+    def _explain(
+        self,
+        poses: np.ndarray,
+        sign: int,
+        q: np.ndarray,
+        r: np.ndarray,
+        c2: np.ndarray,
+        q1_other: np.ndarray,
+        argument: str,
+        times: np.ndarray | None,
+    ) -> None:
         """Raise the :class:`UnreachableTargetError` of the first failing sample and check."""
         d2, d3, lo, hi = self.d2, self.d3, self.lower, self.upper
         q1, q2, q3, q4 = q.T
         q1_other = _wrap(q1_other)
 
-        def fail(mask: np.ndarray, bound: str, limit: float, detail) -> None:
+        def fail(mask: np.ndarray, bound: str, limit: float, detail: Callable[[int], str]) -> None:
             if np.any(mask):
                 i = int(np.argmax(mask))
                 at = ""
@@ -224,7 +237,7 @@ def _singularity_message(q2: float, threshold: float = ELBOW_SINGULARITY_THRESHO
     )
 
 
-def inverse_kinematics(robot: Robot, pose: Any, *, elbow: Elbow = "right") -> np.ndarray:
+def inverse_kinematics(robot: Robot, pose: ArrayLike, *, elbow: Elbow = "right") -> np.ndarray:
     """Analytic inverse kinematics of the SCARA: the configuration that puts the tool at ``pose``.
 
     With (px, py) the target's axis of joint 3 relative to the base axis (the tool position
@@ -239,7 +252,7 @@ def inverse_kinematics(robot: Robot, pose: Any, *, elbow: Elbow = "right") -> np
     :class:`ScaraKinematics`). φ may be any real: it is taken modulo 2π.
 
     Args:
-        robot: a SCARA (four joints RZ, RZ, RZ, PZ; see :func:`scara_pin.model.dynamics.scara_geometry`).
+        robot: a SCARA (four joints RZ, RZ, RZ, PZ; see :func:`scara_pin.model.scara.scara_geometry`).
         pose: target (x, y, z, φ), shape (4,) or (N, 4) [m, m, m, rad].
         elbow: ``"right"`` for q2 > 0, ``"left"`` for q2 < 0 (see the module docstring).
 
@@ -255,7 +268,7 @@ def inverse_kinematics(robot: Robot, pose: Any, *, elbow: Elbow = "right") -> np
         InvalidInputError: bad ``elbow``, or ``robot`` is not a SCARA.
 
     Warns:
-        SingularityWarning: a solution has |q2| < :data:`ELBOW_SINGULARITY_THRESHOLD` (arm
+        SingularityWarning: a solution has |q2| < :data:`~scara_pin.model.kinematics.ELBOW_SINGULARITY_THRESHOLD` (arm
             nearly stretched): the pose is reached, but J is nearly singular there.
     """
     sign = _elbow_sign(elbow)

@@ -32,20 +32,22 @@ right arm reaching forward, its elbow to the right of the base–tool line (the 
 of SCARA controllers, e.g. Schneider's ``ET_ArmConfiguration``).
 
 Singularity. :data:`ELBOW_SINGULARITY_THRESHOLD` = 0.1 rad: a target that needs |q2| below it
-is reachable (the inverse kinematics returns it) but :func:`inverse_kinematics` warns with
+is reachable (the inverse kinematics returns it) but
+:func:`~scara_pin.model.inverse_kinematics.inverse_kinematics` warns with
 :class:`~scara_pin.exceptions.SingularityWarning`, because there the planar part of J has a
 condition number above ≈ 49 and joint rates blow up as 1/sin q2; the joint references of
-:mod:`scara_pin.control.paths`, which invert J, raise
+:mod:`scara_pin.control.references`, which invert J, raise
 :class:`~scara_pin.exceptions.SingularityError` instead.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._validation import as_array
 from ..exceptions import InvalidInputError, ShapeError
@@ -65,7 +67,7 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _REACH_RTOL = 1e-12  # relative slack on cos q2 = ±1 (targets exactly on a reach circle)
 
 
-def _elbow_sign(elbow: Any) -> int:
+def _elbow_sign(elbow: object) -> int:
     """+1 for ``"right"`` (q2 > 0), −1 for ``"left"`` (q2 < 0).
 
     Raises:
@@ -76,7 +78,7 @@ def _elbow_sign(elbow: Any) -> int:
     raise InvalidInputError("elbow", elbow, "'right' (q2 > 0) or 'left' (q2 < 0)")
 
 
-def _rows(name: str, value: Any, size: int) -> tuple[np.ndarray, bool]:
+def _rows(name: str, value: ArrayLike, size: int) -> tuple[np.ndarray, bool]:
     """``value`` as a finite (N, size) array, and whether it was a single (size,) vector."""
     try:
         arr = np.asarray(value, dtype=float)
@@ -95,12 +97,13 @@ def _rows(name: str, value: Any, size: int) -> tuple[np.ndarray, bool]:
 
 
 def _pose_of_frame(robot: Robot) -> np.ndarray:
+    """Tool pose (x, y, z, φ) [m, m, m, rad] from ``robot.data.oMf``, frames already updated."""
     m = robot.data.oMf[robot.tool_frame_id]
     p, r = m.translation, m.rotation
     return np.array([p[0], p[1], p[2], math.atan2(r[1, 0], r[0, 0])])
 
 
-def forward_kinematics(robot: Robot, q: Any) -> np.ndarray:
+def forward_kinematics(robot: Robot, q: ArrayLike) -> np.ndarray:
     """Tool pose (x, y, z, φ) [m, m, m, rad] from Pinocchio's frame placement.
 
     φ = atan2(R₂₁, R₁₁) is the yaw of the tool frame's rotation R, in (−π, π]; for the SCARA it
@@ -126,7 +129,7 @@ def forward_kinematics(robot: Robot, q: Any) -> np.ndarray:
     return out[0] if single else out
 
 
-def task_jacobian(robot: Robot, q: Any) -> np.ndarray:
+def task_jacobian(robot: Robot, q: ArrayLike) -> np.ndarray:
     """Task Jacobian J(q) = ∂(x, y, z, φ)/∂q, shape (4, nv) [m/rad, m/m; 1].
 
     The rows are the linear (x, y, z) and the z-angular rows of Pinocchio's frame Jacobian of
@@ -159,7 +162,7 @@ def _task_jacobians(robot: Robot, qs: np.ndarray) -> np.ndarray:
     return out
 
 
-def task_jacobian_derivative(robot: Robot, q: Any, v: Any) -> np.ndarray:
+def task_jacobian_derivative(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
     """Time derivative J̇(q, q̇) of the task Jacobian, shape (4, nv) [m/rad/s, 1/s].
 
     From Pinocchio's ``computeJointJacobiansTimeVariation`` and

@@ -24,15 +24,16 @@ the readings (:data:`PRINTED`, raw text in :data:`TRANSCRIPTION`) follow three r
 3. Text of Figures 2 and 3, which the transcription interleaves with Eq. (15) (block labels,
    summing-junction signs, "q"), is dropped; see :data:`READING_NOTES`.
 
-As it should read (:func:`regressor`)
--------------------------------------
+As it should read (:func:`~scara_pin.model.scara_regressor.regressor`)
+----------------------------------------------------------------------
 Derived with sympy from the links' standard parameters (``tools/derive_scara_regressor.py``),
 with the Christoffel-symbol C, which equals Pinocchio's C for the SCARA (tested). Columns
-:data:`COLUMNS`: the paper's order with ZZ3 and ZZ4 merged into ZZ3R = ZZ3 + ZZ4 (they are
-not separately identifiable) and the column the paper lacks appended: M4, the tool slide's
-mass, through which joint 4 carries gravity. ``regressor(q, v, v_ref, a_ref) @ theta(base)``
-= M(q) q̈r + C(q, q̇) q̇r + G(q); it is plain numpy (about 5 µs a call, ~7× pin.rnea), the function the
-terminal sliding controller calls every 1 ms.
+:data:`~scara_pin.model.scara_regressor.COLUMNS`: the paper's order with ZZ3 and ZZ4 merged
+into ZZ3R = ZZ3 + ZZ4 (they are not separately identifiable) and the column the paper lacks
+appended: M4, the tool slide's mass, through which joint 4 carries gravity.
+``regressor(q, v, v_ref, a_ref) @ theta(base)`` = M(q) q̈r + C(q, q̇) q̇r + G(q); it is plain
+numpy (about 5 µs a call, ~7× pin.rnea), the function the terminal sliding controller calls
+every 1 ms.
 
 :func:`erratum` lists every printed entry that disagrees, and what is missing or redundant;
 ``docs/regressor.md`` shows it as a table (:func:`erratum_markdown`).
@@ -46,6 +47,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..exceptions import InvalidInputError
 from ..model.parameters import D2, D3, scara_link_inertias
@@ -156,7 +158,7 @@ READING_NOTES: Mapping[str, str] = {
     "y36": "The semicolon after 'd3C3' is misplaced: '+ d3 C3 q̈r2' is the last term of y36.",
 }
 
-#: The correct non-zero entries, (row, column name in :data:`COLUMNS`) → expression.
+#: The correct non-zero entries, (row, column name in :data:`~scara_pin.model.scara_regressor.COLUMNS`) → expression.
 CORRECT: Mapping[tuple[int, str], str] = {
     (1, "ZZ1R"): "ddqr1",
     (1, "ZZ2R"): "ddqr1 + ddqr2",
@@ -198,7 +200,7 @@ def correct_entry(row: int, column: int) -> str:
     return CORRECT.get((row, PRINTED_TO_BASE[PRINTED_COLUMNS[column - 1]]), _ZERO)
 
 
-def regressor_as_printed(q, v, v_ref, a_ref) -> np.ndarray:
+def regressor_as_printed(q: ArrayLike, v: ArrayLike, v_ref: ArrayLike, a_ref: ArrayLike) -> np.ndarray:
     """Eq. (15) as printed (our reading, :data:`PRINTED`), shape (4, 11), :data:`PRINTED_COLUMNS`.
 
     Y θ should be M(q) q̈r + C(q, q̇) q̇r + G(q); the printed entries have no velocity terms,
@@ -318,9 +320,12 @@ _REASONS: Mapping[str, str] = {
 
 
 def erratum() -> list[ErratumRecord]:
-    """Every printed entry of Eq. (15) that disagrees with the correct one, then the columns
-    that are missing (M4: gravity) or redundant (ZZ4). Each record is backed by a test in
-    ``tests/test_paper.py`` (disagreeing entries are strict xfails there)."""
+    """The erratum of Eq. (15): the printed entries that are wrong, then the column errors.
+
+    Every printed entry that disagrees with the correct one, then the columns that are missing
+    (M4: gravity) or redundant (ZZ4). Each record is backed by a test in ``tests/test_paper.py``
+    (disagreeing entries are strict xfails there).
+    """
     records = []
     for row in range(1, 5):
         for col in range(1, 12):
