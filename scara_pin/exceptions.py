@@ -131,3 +131,24 @@ class ViewerError(ScaraPinError, RuntimeError):
         self.reason = reason
         where = f" ({url})" if url else ""
         super().__init__(f"meshcat viewer{where}: {reason}")
+
+
+class MissingDependencyError(ScaraPinError, ImportError):
+    """An optional dependency is not installed; the message names the extra that installs it.
+
+    ``import scara_pin`` needs only pin, numpy, scipy and yourdfpy; the viewer, the plots, the
+    example robots and the CLI's progress bars need the extras ``viz``, ``plots``, ``examples``
+    and ``progress`` (``all`` installs every one).
+
+    Attributes:
+        module: the module that could not be imported, e.g. ``"meshcat"``.
+        extra: the scara-pin extra that installs it, e.g. ``"viz"``.
+        purpose: what needed it, in words (may be empty).
+    """
+
+    def __init__(self, module: str, extra: str, purpose: str = "") -> None:
+        self.module = module
+        self.extra = extra
+        self.purpose = purpose
+        missing = f"{purpose} needs {module}, which is not installed" if purpose else f"{module} is not installed"
+        super().__init__(f"{missing}: pip install 'scara-pin[{extra}]'", name=module)

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .._optional import require
 from .._validation import as_vector
 from ..exceptions import InvalidInputError, URDFError
 from .urdf_check import check_urdf
@@ -161,7 +162,7 @@ def load_example_robot(name: str, *, tool_frame: str | None = None) -> Robot:
     Loaded through :func:`load_urdf` from the package's URDF, with a free-flyer base where the
     package declares one.
     """
-    from example_robot_data.robots_loader import ROBOTS
+    ROBOTS = require("example_robot_data.robots_loader", "examples", purpose="load_example_robot").ROBOTS
 
     if name not in ROBOTS:
         raise InvalidInputError("name", name, f"a robot of example-robot-data, one of {sorted(ROBOTS)}")
