@@ -103,12 +103,13 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from .exceptions import InvalidInputError
     from .model.scara import load_scara
     from .viz import viewer as vis
+    from .viz.demo import demo_result
 
     if args.seconds is not None and not args.seconds >= 0:
         raise InvalidInputError("--seconds", args.seconds, "a duration ≥ 0 [s]")
     robot = load_scara()
     q = None if args.q is None else _configuration_from_cli(robot, args.q)
-    demo = vis.demo_result(robot, duration=args.duration) if q is None else None
+    demo = demo_result(robot, duration=args.duration) if q is None else None
     if args.html:
         if demo is None:
             path = vis.export_html(args.html, robot, [0.0], q[None, :])

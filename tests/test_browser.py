@@ -30,6 +30,9 @@ import pytest
 
 from scara_pin.cli import main
 from scara_pin.viz import viewer as vis
+from scara_pin.viz.demo import demo_result
+from scara_pin.viz.motion import DESIRED_COLOR, EXECUTED_COLOR
+from scara_pin.viz.server import start_server
 
 pytestmark = pytest.mark.browser
 
@@ -204,7 +207,7 @@ def browser():
 @pytest.fixture
 def live_viewer(scara, request):
     """A meshcat server (it picks free ports) with the SCARA in it; always stopped."""
-    server = vis.start_server()
+    server = start_server()
     request.addfinalizer(server.close)
     viewer = vis.RobotViewer(scara, server=server)
     request.addfinalizer(viewer.close)
@@ -218,7 +221,7 @@ def test_exported_html_draws_the_robot_offline(browser, scara, artifacts, tmp_pa
     page = tmp_path / "scara.html"
     assert main(["view", "--html", str(page)]) == 0  # as a user makes it
     capsys.readouterr()
-    demo = vis.demo_result(scara)  # what `scara-pin view` shows, made the same way
+    demo = demo_result(scara)  # what `scara-pin view` shows, made the same way
     viewer = vis.RobotViewer(scara)
     vis.play(viewer, demo.t, demo.q, x_desired=demo.x_desired, x=demo.x, animate=True, loop=True)
     flush_logs(browser)
@@ -250,7 +253,7 @@ def test_exported_html_draws_the_robot_offline(browser, scara, artifacts, tmp_pa
 
 
 def test_live_viewer_draws_the_robot(browser, scara, live_viewer, artifacts):
-    demo = vis.demo_result(scara)
+    demo = demo_result(scara)
     live_viewer.draw_paths(demo.x_desired, demo.x)
     live_viewer.frame(demo.q)
     q = demo.q[int(round(SEEK * 50))]
@@ -339,7 +342,7 @@ def check_page(driver, robot, nodes, stem: Path, samples: int) -> None:
         assert node is not None, f"{path} is not in the page's scene"
         assert node["type"] == "Mesh" and node["visible"], (path, node)
         assert node["color"] == colours[path.rsplit("/", 1)[1]], (path, hex(node["color"]))
-    for kind, colour in (("desired", vis.DESIRED_COLOR), ("executed", vis.EXECUTED_COLOR)):
+    for kind, colour in (("desired", DESIRED_COLOR), ("executed", EXECUTED_COLOR)):
         assert scene["lines"][kind] == {"type": "Line", "points": samples, "color": colour}, scene["lines"]
 
     # 2. The pixels: robot shown (kept as the artefact), robot hidden, paths hidden.

@@ -20,7 +20,11 @@ from scara_pin.cli import main
 from scara_pin.exceptions import InvalidInputError, NonFiniteError, ShapeError, ViewerError
 from scara_pin.model.scara import load_scara_from_xml
 from scara_pin.model.scara_urdf import scara_urdf_xml
+from scara_pin.viz import camera, recording
 from scara_pin.viz import viewer as vis
+from scara_pin.viz.demo import demo_motion, demo_result
+from scara_pin.viz.motion import DESIRED_COLOR, EXECUTED_COLOR, path_line, tool_path
+from scara_pin.viz.server import start_server
 
 
 def scene_messages(html: str) -> list[dict]:
@@ -42,18 +46,19 @@ def visual_names(robot: sp.Robot) -> list[str]:
 
 @pytest.fixture(scope="module")
 def demo(scara):
-    return vis.demo_result(scara, duration=2.0, rate=50.0)
+    return demo_result(scara, duration=2.0, rate=50.0)
 
 
 def test_importing_the_package_does_not_load_meshcat():
-    code = "import sys, scara_pin, scara_pin.viz.viewer; assert 'meshcat' not in sys.modules, 'meshcat loaded'"
+    modules = "scara_pin.viz.viewer, scara_pin.viz.server, scara_pin.viz.recording, scara_pin.viz.demo"
+    code = f"import sys, scara_pin, {modules}; assert 'meshcat' not in sys.modules, 'meshcat loaded'"
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_html_export_holds_the_robot_and_needs_no_network(scara, demo, tmp_path):
     path = vis.export_html(tmp_path / "demo.html", scara, demo.t, demo.q, x_desired=demo.x_desired, x=demo.x)
     html = path.read_text(encoding="utf-8")
-    assert vis.external_urls(html) == []
+    assert recording.external_urls(html) == []
     assert not re.search(r"<(script|link|img|iframe)[^>]*\s(src|href)\s*=", html, flags=re.I)
     messages = scene_messages(html)
     objects = {m["path"] for m in messages if m["type"] == "set_object"}
@@ -78,18 +83,18 @@ def test_external_urls_finds_network_references_and_ignores_namespaces():
         '<script>document.createElementNS("http://www.w3.org/1999/xhtml", "a"); '
         "fetch('http://127.0.0.1:7000/x')</script>"
     )
-    assert vis.external_urls(page) == [
+    assert recording.external_urls(page) == [
         "//fonts.example.org/f.woff",
         "//img.example.org/a.png",
         "http://127.0.0.1:7000/x",
         "https://cdn.example.org/three.js",
     ]
-    assert vis.external_urls("<p>plain</p>") == []
+    assert recording.external_urls("<p>plain</p>") == []
 
 
 def test_path_line_has_one_vertex_per_point():
     points = np.column_stack([np.linspace(0, 1, 37), np.zeros(37), np.full(37, 0.07)])
-    line = vis.path_line(points, vis.DESIRED_COLOR)
+    line = path_line(points, DESIRED_COLOR)
     assert type(line).__name__ == "Line"
     assert line.geometry.position.shape == (3, 37) and line.geometry.position.dtype == np.float32
     lowered = line.lower()
@@ -100,7 +105,7 @@ def test_path_line_has_one_vertex_per_point():
         np.frombuffer(position["array"].data, dtype=np.float32).reshape(37, 3), points, atol=1e-7
     )
     (material,) = lowered["materials"]
-    assert material["type"] == "LineBasicMaterial" and material["color"] == vis.DESIRED_COLOR
+    assert material["type"] == "LineBasicMaterial" and material["color"] == DESIRED_COLOR
 
 
 def test_paths_are_drawn_with_distinct_colours(scara, demo):
@@ -118,7 +123,7 @@ def test_paths_are_drawn_with_distinct_colours(scara, demo):
         n = len(obj["geometries"][0]["data"]["attributes"]["position"]["array"].data) // 12
         assert n == demo.t.shape[0]
         colours.add(obj["materials"][0]["color"])
-    assert colours == {vis.DESIRED_COLOR, vis.EXECUTED_COLOR}
+    assert colours == {DESIRED_COLOR, EXECUTED_COLOR}
 
 
 @pytest.mark.parametrize(
@@ -154,9 +159,9 @@ def test_other_entry_points_name_their_bad_argument(scara):
     with pytest.raises(NonFiniteError, match=r"^q: "):
         viewer.display([0.0, np.nan, 0.0, 0.0])
     with pytest.raises(ShapeError, match=r"^q: "):
-        vis.tool_path(scara, np.zeros((5, 5)))
+        tool_path(scara, np.zeros((5, 5)))
     with pytest.raises(ShapeError, match=r"^points: "):
-        vis.path_line(np.zeros((5, 2)), 0xFF0000)
+        path_line(np.zeros((5, 2)), 0xFF0000)
     with pytest.raises(InvalidInputError, match=r"^result: "):
         vis.show_result(SimpleNamespace(t=np.zeros(3)), viewer)
     robot_from_text = load_scara_from_xml(scara_urdf_xml())
@@ -166,16 +171,16 @@ def test_other_entry_points_name_their_bad_argument(scara):
 
 def test_tool_path_is_the_tool_frame_position(scara):
     q = np.zeros((1, 4))
-    np.testing.assert_allclose(vis.tool_path(scara, q), [[0.8, 0.0, 0.07]], atol=1e-12)
+    np.testing.assert_allclose(tool_path(scara, q), [[0.8, 0.0, 0.07]], atol=1e-12)
 
 
 def test_demo_motion_is_periodic_smooth_and_within_limits(scara):
-    t, q = vis.demo_motion(scara, duration=3.0, rate=100.0)
+    t, q = demo_motion(scara, duration=3.0, rate=100.0)
     assert t.shape == (301,) and q.shape == (301, 4) and t[-1] == 3.0
     np.testing.assert_allclose(q[0], q[-1], atol=1e-12)
     assert np.all(q >= scara.model.lowerPositionLimit) and np.all(q <= scara.model.upperPositionLimit)
     assert np.all(np.ptp(q, axis=0) > 0)
-    demo = vis.demo_result(scara, duration=3.0, rate=100.0)
+    demo = demo_result(scara, duration=3.0, rate=100.0)
     assert np.all(demo.q >= scara.model.lowerPositionLimit) and np.all(demo.q <= scara.model.upperPositionLimit)
     gap = np.linalg.norm(demo.x - demo.x_desired, axis=1)
     assert gap[0] > 0.05 and gap[-1] < 1e-3  # the "executed" path converges onto the desired one
@@ -184,7 +189,7 @@ def test_demo_motion_is_periodic_smooth_and_within_limits(scara):
 def test_animation_keyframes_are_capped_and_end_at_the_last_sample(scara):
     viewer = vis.RobotViewer(scara)
     t = np.linspace(0.5, 1.5, 1001)  # 1 kHz, starting at 0.5 s
-    _, q = vis.demo_motion(scara, duration=1.0, rate=1000.0)
+    _, q = demo_motion(scara, duration=1.0, rate=1000.0)
     assert viewer.animate(t, q, frame_rate=30.0) == 31
     (animation,) = [m for m in scene_messages(viewer.static_html()) if m["type"] == "set_animation"]
     assert animation["options"]["repetitions"] == 1
@@ -198,7 +203,7 @@ def test_animation_keyframes_are_capped_and_end_at_the_last_sample(scara):
 
 def test_streamed_play_keeps_real_time_and_ends_at_the_last_sample(scara):
     viewer = vis.RobotViewer(scara)
-    t, q = vis.demo_motion(scara, duration=0.4, rate=500.0)
+    t, q = demo_motion(scara, duration=0.4, rate=500.0)
     start = time.perf_counter()
     frames = vis.play(viewer, t, q, animate=False, frame_rate=50.0)
     elapsed = time.perf_counter() - start
@@ -220,7 +225,7 @@ def test_camera_keeps_the_whole_scene_in_view_and_fills_it(scara, demo, motion):
         q, paths = demo.q, (demo.x_desired, demo.x)
     else:  # the arm folded over its base, a 20 mm circle: a compact scene
         q = np.tile([0.3, 2.4, -1.0, 0.0], (50, 1))
-        centre = vis.tool_path(scara, q[:1])[0]
+        centre = tool_path(scara, q[:1])[0]
         s = np.linspace(0, 2 * np.pi, 50)
         circle = centre + 0.02 * np.column_stack([np.cos(s), np.sin(s), np.zeros(50)])
         paths = (circle, circle + 0.001)
@@ -232,7 +237,7 @@ def test_camera_keeps_the_whole_scene_in_view_and_fills_it(scara, demo, motion):
     up = np.cross(right, forward)
     rel = points - position
     u, v = rel @ right / (rel @ forward), rel @ up / (rel @ forward)  # image-plane coordinates
-    half = np.tan(np.radians(vis.CAMERA_FOV / 2))
+    half = np.tan(np.radians(camera.CAMERA_FOV / 2))
     assert np.all(rel @ forward > 0)
     assert max(np.abs(u).max(), np.abs(v).max()) <= 0.85 * half + 1e-9  # all in the field of view
     assert max(np.abs(u).max(), np.abs(v).max()) > 0.8 * half  # filling it, not a speck
@@ -275,10 +280,10 @@ def test_any_urdf_robot_with_meshes(example_robots):
     ur5 = example_robots["ur5"]
     viewer = vis.RobotViewer(ur5)
     assert len(viewer.node_paths) == len(visual_names(ur5)) > 0
-    t, q = vis.demo_motion(ur5, duration=1.0, rate=20.0)
-    vis.play(viewer, t, q, x_desired=vis.tool_path(ur5, q))
+    t, q = demo_motion(ur5, duration=1.0, rate=20.0)
+    vis.play(viewer, t, q, x_desired=tool_path(ur5, q))
     html = viewer.static_html()
-    assert vis.external_urls(html) == []
+    assert recording.external_urls(html) == []
     objects = {m["path"] for m in scene_messages(html) if m["type"] == "set_object"}
     assert set(viewer.node_paths) <= objects
 
@@ -288,7 +293,7 @@ def test_cli_view_html_writes_a_self_contained_page(tmp_path, capsys):
     assert main(["view", "--html", str(out)]) == 0
     assert str(out) in capsys.readouterr().out
     html = out.read_text(encoding="utf-8")
-    assert vis.external_urls(html) == []
+    assert recording.external_urls(html) == []
     assert any(m["type"] == "set_animation" for m in scene_messages(html))
     still = tmp_path / "still.html"
     assert main(["view", "--html", str(still), "--q", "30", "-45", "90", "0.05"]) == 0
@@ -307,7 +312,7 @@ def test_cli_view_converts_degrees_and_rejects_a_wrong_count(scara, capsys):
 
 def test_cli_view_serves_prints_the_url_and_stops_its_server(monkeypatch, capsys):
     started = []
-    original = vis.start_server
+    original = vis.start_server  # live_viewer looks start_server up in scara_pin.viz.viewer
 
     def spy(**kwargs):
         started.append(original(**kwargs))
@@ -326,13 +331,13 @@ def test_cli_view_serves_prints_the_url_and_stops_its_server(monkeypatch, capsys
 
 
 def test_live_server_lifecycle(scara):
-    server = vis.start_server()
+    server = start_server()
     try:
         assert server.alive and server.web_url.startswith("http://127.0.0.1:")
         with vis.RobotViewer(scara, server=server, timeout=1.0) as viewer:
             assert viewer.live and viewer.url == server.web_url
-            t, q = vis.demo_motion(scara, duration=0.2, rate=100.0)
-            assert vis.play(viewer, t, q, x_desired=vis.tool_path(scara, q)) >= 2  # streamed
+            t, q = demo_motion(scara, duration=0.2, rate=100.0)
+            assert vis.play(viewer, t, q, x_desired=tool_path(scara, q)) >= 2  # streamed
             server.close()
             assert not server.alive
             with pytest.raises(ViewerError, match="no answer from the meshcat server within 1 s"):
@@ -351,3 +356,12 @@ def test_live_viewer_owns_its_server(scara):
     finally:
         viewer.close()
     assert not server.alive
+
+
+def test_meshcats_own_static_html_exports_a_recorded_scene(scara):
+    """meshcat.Visualizer.static_html() asks its window for the scene: ours has it, no server needed."""
+    viewer = vis.RobotViewer(scara)
+    html = viewer.meshcat.static_html()
+    assert recording.external_urls(html) == []
+    objects = {m["path"] for m in scene_messages(html) if m["type"] == "set_object"}
+    assert set(viewer.node_paths) <= objects

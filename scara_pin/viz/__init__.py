@@ -1,4 +1,12 @@
-"""Looking at results: matplotlib plots (:mod:`~scara_pin.viz.plots`) and the meshcat viewer
-(:mod:`~scara_pin.viz.viewer`). Nothing here is imported by ``import scara_pin``; each module
-imports its optional dependency (matplotlib, meshcat) when first used.
+"""Looking at results. Nothing here is imported by ``import scara_pin``, and each module imports
+its optional dependency when first used (a missing one raises
+:class:`~scara_pin.exceptions.MissingDependencyError` naming the extra to install):
+
+- :mod:`~scara_pin.viz.plots`: matplotlib plots of simulation results (extra ``plots``);
+- :mod:`~scara_pin.viz.paper_figures`: the paper's Figs. 4–15 from a reproduction (``plots``);
+- :mod:`~scara_pin.viz.viewer`: the robot in meshcat, live or as a self-contained HTML file
+  (extra ``viz``), built on :mod:`~scara_pin.viz.server` (the meshcat server process),
+  :mod:`~scara_pin.viz.recording` (the recorded scene and the static page),
+  :mod:`~scara_pin.viz.camera` (framing) and :mod:`~scara_pin.viz.motion` (paths, animations);
+- :mod:`~scara_pin.viz.demo`: a demo motion for the viewer.
 """
