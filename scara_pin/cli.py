@@ -11,6 +11,7 @@ Subcommands:
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import logging
 import sys
@@ -52,19 +53,22 @@ def _cmd_summary(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
+    from ._optional import require
     from .study.reproduction import reproduce
+    from .viz.paper_figures import write_figures
+
+    # Both extras are checked before the runs, not after them: a missing one fails at once.
+    require("matplotlib.figure", "plots", purpose="scara-pin reproduce (the figures)")
+    progress = None
+    if not args.quiet:
+        tqdm = require("tqdm", "progress", purpose="scara-pin reproduce's progress bar (or pass --quiet)").tqdm
+        progress = functools.partial(tqdm, desc="scenarios", unit="run")
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = scara_summary()
     (out / "model.json").write_text(json.dumps(summary, indent=2) + "\n")
-
-    def progress(items):
-        return tqdm(items, desc="scenarios", unit="run", disable=args.quiet)
-
-    report = reproduce(out, progress=progress)
+    report = reproduce(out, progress=progress, figures=write_figures)
     print(report["table"])
     if args.update_readme:
         from .study.reproduction import update_readme

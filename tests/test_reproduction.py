@@ -12,12 +12,13 @@ import scara_pin as sp
 from scara_pin.control.references import TabulatedReference
 from scara_pin.study.reproduction import readme_table, render_table, reproduce
 from scara_pin.study.scenarios import PAPER_RESULTS, paper_scenarios
+from scara_pin.viz.paper_figures import write_figures
 
 
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory):
     out = tmp_path_factory.mktemp("results")
-    return out, reproduce(out)
+    return out, reproduce(out, figures=write_figures)
 
 
 def test_every_scenario_runs_and_stays_finite(reproduction):

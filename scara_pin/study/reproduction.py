@@ -137,51 +137,27 @@ def results_json(records: Sequence[Record]) -> dict:
     return {"paper": PAPER_RESULTS, "runs": runs}
 
 
-def write_figures(records: Sequence[Record], out: Path) -> list[Path]:
-    """The paper's Figs. 4–15 (same axes and units), our main runs with the variants faint, and
-    the paper's reported value as a dotted line; one PNG each. Returns the paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..viz.plots import plot_joint_error, plot_task_error, savefig
-
-    paths = []
-    for (experiment, metric), figs in PAPER_FIGURES.items():
-        for controller, number in zip(("CTC", "TSM"), figs):
-            fig, ax = plt.subplots(figsize=(5.0, 3.2), layout="constrained")
-            window = FIGURE_WINDOWS[metric]
-            for rec in records:
-                sc = rec.scenario
-                family = "CTC" if sc.controller == "CTC" else "TSM"
-                if sc.experiment != experiment or family != controller:
-                    continue
-                main = sc.variant == "main"
-                label = f"ours, {sc.variant}" + ("" if sc.controller == family else f" ({sc.controller})")
-                style = {"lw": 1.4 if main else 0.8, "alpha": 1.0 if main else 0.5, "label": label}
-                if experiment == "disturbance":
-                    plot_joint_error(rec.result, sc.kick.joint, ax, **style)
-                else:
-                    plot_task_error(rec.result, ax, window=window, **style)
-            paper = PAPER_RESULTS[experiment][metric][controller]
-            if experiment == "disturbance":  # a peak-to-peak value is no level to draw
-                ax.set_title(
-                    f"Fig. {number}: {controller}, {experiment} (paper: {paper:.2g} rad peak to peak)", fontsize=9
-                )
-            else:
-                ax.axhline(paper, ls=":", color="k", lw=1, label=f"paper: {paper:.2g}")
-                ax.set_title(f"Fig. {number}: {controller}, {experiment} ({metric})", fontsize=9)
-            ax.set_xlim(1e3 * window[0], 1e3 * window[1])
-            ax.legend(fontsize=6)
-            path = out / f"fig{number:02d}_{controller.lower()}_{experiment}.png"
-            savefig(fig, path)
-            paths.append(path)
-    return paths
+#: Writes figures of the records into a directory and returns their paths, e.g.
+#: :func:`scara_pin.viz.paper_figures.write_figures` (study does not import viz: the caller passes it).
+FigureWriter = Callable[[Sequence[Record], Path], Sequence[Path]]
 
 
-def reproduce(out: str | os.PathLike[str], *, progress=None, scenarios: Sequence[Scenario] | None = None) -> dict:
-    """Run everything and write ``out``/results.json, results.md and the figures.
+def reproduce(
+    out: str | os.PathLike[str],
+    *,
+    progress: Callable[[Iterable], Iterable] | None = None,
+    scenarios: Sequence[Scenario] | None = None,
+    figures: FigureWriter | None = None,
+) -> dict:
+    """Run everything and write ``out``/results.json, results.md and, if asked, the figures.
+
+    Args:
+        out: the output directory (created).
+        progress: wraps the iteration over the scenarios (see :func:`run_all`).
+        scenarios: what to run (default every scenario of the paper).
+        figures: called as ``figures(records, out)`` after the runs to write the figures; its
+            paths are listed in ``files``. ``scara-pin reproduce`` passes
+            :func:`scara_pin.viz.paper_figures.write_figures` (the paper's Figs. 4–15).
 
     Returns:
         {"records": [...], "table": str, "files": [paths]}.
@@ -192,7 +168,9 @@ def reproduce(out: str | os.PathLike[str], *, progress=None, scenarios: Sequence
     table = render_table(records)
     (out / "results.md").write_text("# Reproduction of Muñoz, Gaviria & Vivas (CIM'07)\n\n" + table)
     (out / "results.json").write_text(json.dumps(results_json(records), indent=2) + "\n")
-    files = [out / "results.md", out / "results.json", *write_figures(records, out)]
+    files = [out / "results.md", out / "results.json"]
+    if figures is not None:
+        files.extend(figures(records, out))
     return {"records": records, "table": table, "files": files}
 
 

@@ -1,19 +1,28 @@
 """Matplotlib figures of simulation results. Each function takes an optional ``ax`` and returns
 what it drew; none calls ``plt.show``. Time axes are in ms and errors in m, like the paper's
-figures."""
+figures.
+
+matplotlib is imported when first needed (extra ``plots``). Nothing here chooses a backend
+(``matplotlib.use``): given an ``ax``, a function only draws on it; without one it asks pyplot
+for a new figure, so that a notebook shows it, and pyplot picks its backend as it always does.
+"""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 
+from .._optional import require
 from ..sim.results import SimulationResult
+
+#: Size of one figure [in], the paper's proportions.
+FIGURE_SIZE = (5.0, 3.2)
 
 
 def _axes(ax):
     if ax is None:
-        import matplotlib.pyplot as plt
-
-        _, ax = plt.subplots(figsize=(5.0, 3.2), layout="constrained")
+        plt = require("matplotlib.pyplot", "plots", purpose="scara_pin.viz.plots")
+        _, ax = plt.subplots(figsize=FIGURE_SIZE, layout="constrained")
     return ax
 
 
@@ -102,11 +111,16 @@ def compare_task_error(
 
 
 def savefig(fig, path) -> None:
-    """Save a figure as PNG (100 dpi) and close it."""
-    import matplotlib.pyplot as plt
+    """Save a figure as PNG (100 dpi) and close it.
 
+    ``fig.savefig`` renders with the figure's own canvas (Agg for PNG, whatever pyplot's
+    backend): no backend is forced. A figure pyplot made is released from pyplot's registry; a
+    ``matplotlib.figure.Figure`` made directly is in none, and pyplot is not imported for it.
+    """
     fig.savefig(path, dpi=100)
-    plt.close(fig)
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    if pyplot is not None:
+        pyplot.close(fig)
 
 
-__all__ = ["compare_task_error", "plot_joint_error", "plot_paths", "plot_task_error", "savefig"]
+__all__ = ["FIGURE_SIZE", "compare_task_error", "plot_joint_error", "plot_paths", "plot_task_error", "savefig"]

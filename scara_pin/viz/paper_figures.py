@@ -1,0 +1,68 @@
+"""The paper's Figs. 4–15 from a reproduction: one PNG each, same axes and units as the paper's.
+
+``scara-pin reproduce`` passes :func:`write_figures` to
+:func:`scara_pin.study.reproduction.reproduce` (study never imports viz). The figures are
+``matplotlib.figure.Figure`` objects made directly, not through pyplot: no backend is chosen,
+no global figure registry is touched, and nothing here calls ``matplotlib.use``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from .._optional import require
+from ..study.reproduction import FIGURE_WINDOWS, Record
+from ..study.scenarios import PAPER_FIGURES, PAPER_RESULTS
+from .plots import FIGURE_SIZE, plot_joint_error, plot_task_error, savefig
+
+
+def write_figures(records: Sequence[Record], out: Path) -> list[Path]:
+    """The paper's Figs. 4–15 of ``records`` into ``out``; returns the paths written.
+
+    Each figure shows one experiment for one controller family (CTC or TSM): our main run, the
+    variants faint, and the paper's reported value as a dotted line (a title for the
+    disturbance's peak-to-peak value), over the window of the paper's figure
+    (:data:`~scara_pin.study.reproduction.FIGURE_WINDOWS`). Files are
+    ``fig<NN>_<controller>_<experiment>.png``.
+
+    Raises:
+        MissingDependencyError: matplotlib is not installed (extra ``plots``).
+    """
+    Figure = require("matplotlib.figure", "plots", purpose="the paper's figures").Figure
+    out = Path(out)
+    paths = []
+    for (experiment, metric), figs in PAPER_FIGURES.items():
+        for controller, number in zip(("CTC", "TSM"), figs):
+            fig = Figure(figsize=FIGURE_SIZE, layout="constrained")
+            ax = fig.add_subplot()
+            window = FIGURE_WINDOWS[metric]
+            for rec in records:
+                sc = rec.scenario
+                family = "CTC" if sc.controller == "CTC" else "TSM"
+                if sc.experiment != experiment or family != controller:
+                    continue
+                main = sc.variant == "main"
+                label = f"ours, {sc.variant}" + ("" if sc.controller == family else f" ({sc.controller})")
+                style = {"lw": 1.4 if main else 0.8, "alpha": 1.0 if main else 0.5, "label": label}
+                if experiment == "disturbance":
+                    plot_joint_error(rec.result, sc.kick.joint, ax, **style)
+                else:
+                    plot_task_error(rec.result, ax, window=window, **style)
+            paper = PAPER_RESULTS[experiment][metric][controller]
+            if experiment == "disturbance":  # a peak-to-peak value is no level to draw
+                ax.set_title(
+                    f"Fig. {number}: {controller}, {experiment} (paper: {paper:.2g} rad peak to peak)", fontsize=9
+                )
+            else:
+                ax.axhline(paper, ls=":", color="k", lw=1, label=f"paper: {paper:.2g}")
+                ax.set_title(f"Fig. {number}: {controller}, {experiment} ({metric})", fontsize=9)
+            ax.set_xlim(1e3 * window[0], 1e3 * window[1])
+            ax.legend(fontsize=6)
+            path = out / f"fig{number:02d}_{controller.lower()}_{experiment}.png"
+            savefig(fig, path)
+            paths.append(path)
+    return paths
+
+
+__all__ = ["write_figures"]
