@@ -1,6 +1,8 @@
 # Two commands set everything up on a fresh machine: `make test` and `make reproduce`.
-# Each creates .venv and installs the project into it on first use; the install is redone
-# only when pyproject.toml changes (the stamp file .venv/.installed records it).
+# Each creates .venv and installs the project with its extras into it on first use; the install
+# is redone only when pyproject.toml changes (the stamp file .venv/.installed records it).
+# `make test` also installs headless Chromium for the browser tests (tools/ensure_browser.sh:
+# Debian's chromium and chromium-driver through apt-get as root; otherwise it stops, naming them).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -16,6 +18,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
+	bash tools/ensure_browser.sh
 	$(PY) -m pytest
 
 reproduce: $(STAMP)

@@ -1,7 +1,8 @@
 """Headless Chromium opens the viewer as a user would: the exported HTML file and the live page.
 
 For each page the test waits (explicitly, no fixed sleeps) until the scene holds the robot,
-then checks three things in the browser and in screenshots kept in ``test-artifacts/``:
+then checks three things in the browser and in screenshots written to pytest's temporary
+directory (``<basetemp>/browser0/``, beside the load timings), never into the checkout:
 
 1. the scene graph (JavaScript in the page): every visual geometry of the URDF is a visible
    mesh at ``/meshcat/scara/visuals/<name>``, with the URDF material's colour, and both tool
@@ -13,7 +14,8 @@ then checks three things in the browser and in screenshots kept in ``test-artifa
    and the HTML file made no network request.
 
 Chromium and chromedriver come from Debian (``apt-get install chromium chromium-driver``, which
-``.ci/run`` does); without them the test fails, it does not skip.
+``make test`` does through ``tools/ensure_browser.sh`` when run as root); without them the test
+fails, it does not skip.
 """
 
 from __future__ import annotations
@@ -169,10 +171,9 @@ requestAnimationFrame(() => requestAnimationFrame(() => done(true)));
 
 
 @pytest.fixture(scope="module")
-def artifacts(repo) -> Path:
-    path = repo / "test-artifacts"
-    path.mkdir(exist_ok=True)
-    return path
+def artifacts(tmp_path_factory) -> Path:
+    """Where the screenshots and timings go: pytest's temporary directory, never the checkout."""
+    return tmp_path_factory.mktemp("browser")
 
 
 @pytest.fixture(scope="module")
