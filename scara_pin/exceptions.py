@@ -4,6 +4,34 @@ Every error is a :class:`ScaraPinError`, and every error carries the values that
 as attributes, so that a caller can react to them and a reader can see them in the message.
 Input errors also derive from :class:`ValueError`, run-time failures from
 :class:`RuntimeError`, so that code written against the standard exceptions keeps working.
+
+The tree says what went wrong::
+
+    ScaraPinError
+    ├── InvalidInputError (ValueError)      an argument has the wrong value
+    │   ├── ShapeError                       … the wrong shape
+    │   ├── NonFiniteError                   … NaN or infinite entries
+    │   ├── GainError                        … a controller gain out of range
+    │   ├── UnreachableTargetError           … a target outside the workspace
+    │   ├── SingularityError                 … a target at a singularity
+    │   └── NotAScaraError                   … a robot without the SCARA's structure
+    ├── URDFError (ValueError)               a URDF file is malformed
+    │   └── URDFInertialError *              … its own <inertial> is impossible
+    ├── PhysicalConsistencyError (ValueError) inertial parameters no rigid body has
+    │   └── URDFInertialError *
+    ├── SimulationDivergedError (RuntimeError)
+    └── ViewerError (RuntimeError)
+
+    * one class with both parents; URDFError and PhysicalConsistencyError share a private
+      base that carries source, element, fault and value.
+
+A parameter set that no rigid body realises (a perturbed plant's base parameters, say) is a
+:class:`PhysicalConsistencyError` and not a URDF problem. When the impossible inertial is
+read from a URDF, :func:`~scara_pin.model.urdf_check.check_urdf` raises
+:class:`URDFInertialError`, a subclass of both, so that ``except URDFError`` (the file is bad)
+and ``except PhysicalConsistencyError`` (the body is impossible) both catch it.
+:class:`NotAScaraError` is an :class:`InvalidInputError` of the argument ``robot``: code that
+catches bad arguments keeps catching it.
 """
 
 from __future__ import annotations
@@ -56,25 +84,61 @@ class GainError(InvalidInputError):
     """A controller gain is invalid (not positive definite, exponent out of range, ...)."""
 
 
-class URDFError(ScaraPinError, ValueError):
-    """A URDF file is malformed or physically inconsistent.
+class _SourcedError(ScaraPinError, ValueError):
+    """Common base of :class:`URDFError` and :class:`PhysicalConsistencyError`: a fault of one
+    element (link, joint) of a source (a file, ``"<string>"`` or ``"<parameters>"``)."""
+
+    def __init__(self, source: str, element: str | None, fault: str, *, value: Any = None) -> None:
+        self.source = source
+        self.element = element
+        self.fault = fault
+        self.value = value
+        where = f" {element!r}:" if element else ""
+        super().__init__(f"{source}:{where} {fault}")
+
+
+class URDFError(_SourcedError):
+    """A URDF file is malformed (XML, structure, limits) or Pinocchio cannot build it.
 
     Attributes:
         source: the file (or "<string>") that was read.
         element: the link or joint at fault (None for the whole file).
         fault: what is wrong, in words.
+        value: the offending value, when there is one (else None).
     """
 
-    def __init__(self, source: str, element: str | None, fault: str) -> None:
-        self.source = source
-        self.element = element
-        self.fault = fault
-        where = f" {element!r}:" if element else ""
-        super().__init__(f"{source}:{where} {fault}")
+
+class PhysicalConsistencyError(_SourcedError):
+    """Inertial parameters that no rigid body can have (mass ≤ 0, inertia not PD, triangle).
+
+    Raised for parameter sets (e.g. a perturbed plant's base parameters) as well as, through
+    :class:`URDFInertialError`, for a URDF's ``<inertial>``.
+
+    Attributes:
+        source: where the parameters came from: a file, "<string>" or "<parameters>".
+        element: the link (or joint, for a rotor inertia) at fault, or None.
+        fault: what is wrong, in words, with the numbers.
+        value: the offending value (a mass, eigenvalues, a bound), or None.
+    """
 
 
-class PhysicalConsistencyError(URDFError):
-    """Inertial parameters that no rigid body can have (mass ≤ 0, inertia not PD, triangle)."""
+class URDFInertialError(URDFError, PhysicalConsistencyError):
+    """A URDF's own ``<inertial>`` is physically impossible: both a bad file and an impossible
+    body (see the module docstring)."""
+
+
+class NotAScaraError(InvalidInputError):
+    """A robot lacks the SCARA's structure (joints RZ, RZ, RZ, PZ in a chain, parallel axes).
+
+    Attributes:
+        robot: the robot's name (also ``value``).
+        found: what the model has instead, in words (also in ``detail``).
+    """
+
+    def __init__(self, robot: str, expected: str, found: str) -> None:
+        self.robot = robot
+        self.found = found
+        super().__init__("robot", robot, expected, f"not a SCARA: {found}")
 
 
 class UnreachableTargetError(InvalidInputError):

@@ -7,7 +7,7 @@ import re
 import pytest
 
 import scara_pin as sp
-from scara_pin.exceptions import PhysicalConsistencyError, URDFError
+from scara_pin.exceptions import NotAScaraError, PhysicalConsistencyError, URDFError, URDFInertialError
 from scara_pin.model import check_urdf
 from scara_pin.model.scara_urdf import scara_urdf_xml
 
@@ -54,8 +54,11 @@ def test_negative_mass_names_the_link(tmp_path):
     text = scara_urdf_xml()
     start = text.index('<link name="link2">')
     text = text[:start] + re.sub(r'<mass value="[^"]*"/>', '<mass value="-1.0"/>', text[start:], count=1)
-    with pytest.raises(PhysicalConsistencyError, match=r"'link2': mass must be finite and > 0 kg, got -1.0"):
+    with pytest.raises(URDFError, match=r"'link2': mass must be finite and > 0 kg, got -1.0") as info:
         sp.load_urdf(_write(tmp_path, text))
+    assert isinstance(info.value, URDFInertialError) and isinstance(info.value, PhysicalConsistencyError)
+    assert info.value.element == "link2" and info.value.value == -1.0
+    assert isinstance(info.value.__cause__, PhysicalConsistencyError)
 
 
 def test_indefinite_inertia_names_the_link(tmp_path):
@@ -90,8 +93,37 @@ def test_unknown_tool_frame(repo):
 
 
 def test_not_a_scara(example_robots):
-    with pytest.raises(sp.InvalidInputError, match="^robot: expected a SCARA chain"):
+    with pytest.raises(NotAScaraError, match=r"^robot: expected a SCARA chain .*\(not a SCARA: joints \(") as info:
         sp.scara_base_parameters(example_robots["ur5"])
+    assert isinstance(info.value, sp.InvalidInputError) and info.value.robot == "ur5"
+
+
+def test_rotated_joint_frame_is_not_a_scara(tmp_path):
+    text = scara_urdf_xml().replace(
+        '<origin xyz="0.3 0 -0.06" rpy="0 0 0"/>', '<origin xyz="0.3 0 -0.06" rpy="0.1 0 0"/>'
+    )
+    with pytest.raises(NotAScaraError, match=r"not a SCARA: joint 3 is rotated"):
+        sp.load_scara(_write(tmp_path, text))
+
+
+def test_exception_tree():
+    """A URDF's impossible inertial is both a bad file and an impossible body; an impossible
+    parameter set alone is not a URDF error; not-a-SCARA is a bad argument."""
+    assert issubclass(URDFInertialError, URDFError) and issubclass(URDFInertialError, PhysicalConsistencyError)
+    assert not issubclass(PhysicalConsistencyError, URDFError)
+    assert not issubclass(URDFError, PhysicalConsistencyError)
+    assert issubclass(NotAScaraError, sp.InvalidInputError)
+    for cls in (URDFError, PhysicalConsistencyError, NotAScaraError):
+        assert issubclass(cls, sp.ScaraPinError) and issubclass(cls, ValueError)
+
+
+def test_impossible_parameter_set_is_not_a_urdf_error():
+    from scara_pin.model.parameters import scara_link_inertias
+
+    with pytest.raises(PhysicalConsistencyError) as info:
+        scara_link_inertias({"ZZ2R": 0.02})
+    assert not isinstance(info.value, URDFError)
+    assert info.value.source == "<parameters>" and info.value.element == "link2" and info.value.value < 0
 
 
 def test_load_urdf_loads_the_scara_like_load_scara(repo, scara):

@@ -158,15 +158,20 @@ def check_rigid_body(
     if allow_massless and mass == 0 and np.all(inertia == 0):
         return
     if not (math.isfinite(mass) and mass > 0):
-        raise PhysicalConsistencyError(source, name, f"mass must be finite and > 0 kg, got {mass!r}")
+        raise PhysicalConsistencyError(source, name, f"mass must be finite and > 0 kg, got {mass!r}", value=mass)
     if not np.all(np.isfinite(inertia)):
-        raise PhysicalConsistencyError(source, name, f"inertia has non-finite entries: {inertia.tolist()}")
+        raise PhysicalConsistencyError(
+            source, name, f"inertia has non-finite entries: {inertia.tolist()}", value=inertia
+        )
     if not np.allclose(inertia, inertia.T, rtol=0, atol=1e-12 * max(1.0, np.abs(inertia).max())):
-        raise PhysicalConsistencyError(source, name, f"inertia is not symmetric: {inertia.tolist()}")
+        raise PhysicalConsistencyError(source, name, f"inertia is not symmetric: {inertia.tolist()}", value=inertia)
     eig = np.linalg.eigvalsh(inertia)
     if eig[0] <= 0:
         raise PhysicalConsistencyError(
-            source, name, f"inertia at the centre of mass is not positive definite (eigenvalues {eig.tolist()} kg·m²)"
+            source,
+            name,
+            f"inertia at the centre of mass is not positive definite (eigenvalues {eig.tolist()} kg·m²)",
+            value=eig,
         )
     tol = 1e-12 * eig.sum()
     if eig[2] > eig[0] + eig[1] + tol:
@@ -175,6 +180,7 @@ def check_rigid_body(
             name,
             f"principal inertias {eig.tolist()} kg·m² violate the triangle inequality "
             f"({eig[2]:.6g} > {eig[0]:.6g} + {eig[1]:.6g})",
+            value=eig,
         )
 
 
@@ -223,13 +229,14 @@ def scara_link_inertias(
                 name,
                 f"the base parameters leave a central inertia ZZ = {zz_c:.6g} kg·m² ≤ 0 "
                 f"(mass {mass} kg, first moments ({mx:.6g}, {my:.6g}) kg·m, ZZ about the joint {zz_origin:.6g} kg·m²)",
+                value=zz_c,
             )
         inertia = np.diag([fx * zz_c, fy * zz_c, zz_c])
         check_rigid_body(name, mass, inertia)
         return LinkInertia(mass=mass, com=np.array([cx, cy, cz]), inertia_com=inertia)
 
     if not m4 > 0:
-        raise PhysicalConsistencyError("<parameters>", "link4", f"mass M4 must be > 0 kg, got {m4!r}")
+        raise PhysicalConsistencyError("<parameters>", "link4", f"mass M4 must be > 0 kg, got {m4!r}", value=m4)
     r, length = free.tool_radius, free.tool_length
     zz4 = 0.5 * m4 * r * r
     xx4 = m4 * (3 * r * r + length * length) / 12.0
@@ -245,7 +252,7 @@ def scara_link_inertias(
     for key in ("Ia2", "Ia3", "Ia4"):
         if b[key] < 0:
             raise PhysicalConsistencyError(
-                "<parameters>", f"joint{key[-1]}", f"rotor inertia {key} must be ≥ 0, got {b[key]}"
+                "<parameters>", f"joint{key[-1]}", f"rotor inertia {key} must be ≥ 0, got {b[key]}", value=b[key]
             )
     armature = np.array([free.ia1, b["Ia2"], b["Ia3"], b["Ia4"]])
     return [link1, link2, link3, link4], armature
@@ -321,6 +328,7 @@ def fit_free_choices(base: Mapping[str, float], free: FreeChoices = FREE_CHOICES
             "no mass M3 realises these base parameters: "
             f"link 3 needs M3 > (MX3R² + MY3R²)/(ZZ3R − ZZ4) = {low:.6g} kg, "
             f"link 2 needs M3 < ZZ2R/d3² − M4 = {high:.6g} kg",
+            value=(low, high),
         )
     m3 = 0.5 * (low + high)
     m34 = m3 + m4
@@ -332,7 +340,10 @@ def fit_free_choices(base: Mapping[str, float], free: FreeChoices = FREE_CHOICES
     m1 = free.m1
     if zz1 <= 0:
         raise PhysicalConsistencyError(
-            "<parameters>", "link1", f"ZZ1R = {b['ZZ1R']:.6g} kg·m² is too small for the distal masses"
+            "<parameters>",
+            "link1",
+            f"ZZ1R = {b['ZZ1R']:.6g} kg·m² is too small for the distal masses (ZZ1 = {zz1:.6g} kg·m² ≤ 0)",
+            value=b["ZZ1R"],
         )
     if c1 > 0 and m1 * c1 * c1 >= zz1:
         m1 = 0.5 * zz1 / (c1 * c1)

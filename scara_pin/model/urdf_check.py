@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import InvalidInputError, URDFError
+from ..exceptions import InvalidInputError, PhysicalConsistencyError, URDFError, URDFInertialError
 from .parameters import check_rigid_body
 
 
@@ -28,7 +28,8 @@ def check_urdf(path: str | os.PathLike[str] | None = None, *, xml: str | None = 
 
     Raises:
         URDFError: malformed file; the message names the link or joint and the fault.
-        PhysicalConsistencyError: (a URDFError) impossible inertial parameters of a link.
+        URDFInertialError: impossible inertial parameters of a link (both a URDFError and a
+            PhysicalConsistencyError, see :mod:`scara_pin.exceptions`).
     """
     import yourdfpy
     from lxml import etree
@@ -93,5 +94,8 @@ def check_urdf(path: str | os.PathLike[str] | None = None, *, xml: str | None = 
         i = np.asarray(inertial.inertia, dtype=float)
         mass = float(inertial.mass) if inertial.mass is not None else float("nan")
         rot = inertial.origin[:3, :3] if inertial.origin is not None else np.eye(3)
-        check_rigid_body(link.name, mass, rot @ i @ rot.T, source=source, allow_massless=True)
+        try:
+            check_rigid_body(link.name, mass, rot @ i @ rot.T, source=source, allow_massless=True)
+        except PhysicalConsistencyError as exc:
+            raise URDFInertialError(exc.source, exc.element, exc.fault, value=exc.value) from exc
     return urdf
