@@ -9,7 +9,7 @@ import yourdfpy
 from numerics import random_configuration, random_state, rng
 
 import scara_pin as sp
-from scara_pin.exceptions import PhysicalConsistencyError
+from scara_pin.exceptions import NotAScaraError, PhysicalConsistencyError
 from scara_pin.model.parameters import (
     BASE_PARAMETER_NAMES,
     EXTRA_BASE,
@@ -159,3 +159,39 @@ def test_gravity_acts_on_joint4_only(scara):
     for _ in range(10):
         q = random_configuration(scara, gen)
         np.testing.assert_allclose(sp.gravity(scara, q), [0, 0, 0, NOMINAL_BASE["M4"] * 9.81], atol=1e-12)
+
+
+def test_parameters_are_read_only(scara):
+    with pytest.raises(TypeError):
+        scara.parameters["M4"] = 1.0  # type: ignore[index]
+    with pytest.raises(AttributeError):
+        scara.parameters = {}  # type: ignore[misc]
+
+
+def test_parameters_follow_in_place_edits_of_the_model(scara):
+    """Never stale: derived from model.inertias and model.armature at every access."""
+    robot = scara.copy(name="edited")
+    before = dict(robot.parameters)
+    robot.model.armature[3] = 0.06
+    link4 = robot.model.inertias[4]
+    robot.model.inertias[4] = pin.Inertia(2 * link4.mass, link4.lever, link4.inertia)
+    after = robot.parameters
+    assert after["Ia4"] == 0.06 and after["M4"] == pytest.approx(2 * before["M4"], rel=1e-12)
+    assert dict(after) == sp.scara_base_parameters(robot)
+    assert dict(scara.parameters) == before  # the copy has its own model
+
+
+def test_parameters_of_a_plain_urdf_robot_are_empty(repo):
+    robot = sp.load_urdf(repo / "urdf" / "scara.urdf", tool_frame="tool")
+    assert dict(robot.parameters) == {}
+    assert dict(robot.copy().parameters) == {}
+
+
+def test_load_scara_of_another_robot_says_not_a_scara():
+    from example_robot_data.robots_loader import ROBOTS
+
+    ur5 = ROBOTS["ur5"]().df_path
+    with pytest.raises(sp.InvalidInputError, match=r"^robot: expected a SCARA chain .*not a SCARA: joints") as info:
+        sp.load_scara(ur5)
+    assert isinstance(info.value, NotAScaraError)
+    assert info.value.robot == "scara" and "JointModelRY" in info.value.found

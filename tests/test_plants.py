@@ -7,9 +7,9 @@ import pytest
 from numerics import random_state, rng
 
 import scara_pin as sp
-from scara_pin.exceptions import PhysicalConsistencyError
+from scara_pin.exceptions import NotAScaraError, PhysicalConsistencyError
 from scara_pin.model.parameters import TABLE1, Payload, fit_free_choices, perturb
-from scara_pin.model.scara import load_scara_from_xml
+from scara_pin.model.scara import load_scara_from_xml, scara_base_parameters
 from scara_pin.model.scara_urdf import scara_urdf_xml
 from scara_pin.sim.plants import perturbed_plant, random_plants, scara_plant
 
@@ -88,3 +88,15 @@ def test_random_plants_are_valid_and_reproducible(scara):
         _valid(pa)
     with pytest.raises(sp.InvalidInputError, match="^fractions: expected one of"):
         perturb(dict(scara.parameters), {"ZZ9R": 0.1})
+
+
+def test_plant_parameters_follow_the_plant_model(scara):
+    plant = perturbed_plant(scara, {"MX3R": 0.2})
+    assert plant.parameters_fn is scara_base_parameters
+    plant.model.armature[1] = 0.01  # an in-place edit shows at the next access
+    assert plant.parameters["Ia2"] == 0.01 and scara.parameters["Ia2"] == 0.0
+
+
+def test_plant_of_another_robot_is_refused(example_robots):
+    with pytest.raises(NotAScaraError, match="not a SCARA"):
+        scara_plant(example_robots["ur5"], {"ZZ1R": 3.0})

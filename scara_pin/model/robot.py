@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import logging
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
@@ -23,6 +24,12 @@ from ..exceptions import InvalidInputError, URDFError
 from .urdf_check import check_urdf
 
 log = logging.getLogger(__name__)
+
+
+#: A function of a :class:`Robot` giving its nominal parameters by name (see ``Robot.parameters``).
+ParametersFn = Callable[["Robot"], Mapping[str, float]]
+
+_NO_PARAMETERS: Mapping[str, float] = MappingProxyType({})
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,8 +44,9 @@ class Robot:
         tool_frame_id: its index in ``model.frames``.
         source: the URDF path, or ``"<string>"``.
         package_dirs: directories searched for meshes (for visualisation).
-        parameters: nominal parameters by name (for the SCARA: the base parameters of
-            :mod:`scara_pin.model.parameters`; empty for other robots).
+        parameters_fn: how :attr:`parameters` is derived from the robot, or None (no named
+            parameters). :func:`~scara_pin.model.scara.load_scara` sets
+            :func:`~scara_pin.model.scara.scara_base_parameters`.
     """
 
     name: str
@@ -48,7 +56,22 @@ class Robot:
     tool_frame_id: int
     source: str
     package_dirs: tuple[str, ...] = ()
-    parameters: Mapping[str, float] = field(default_factory=dict)
+    parameters_fn: ParametersFn | None = field(default=None, repr=False)
+
+    @property
+    def parameters(self) -> Mapping[str, float]:
+        """Nominal parameters by name, read-only (for the SCARA: its eleven base parameters).
+
+        Computed from the model at every access by ``parameters_fn`` (empty without one), so
+        it is never stale: in-place edits of ``robot.model`` (``model.inertias[j] = …``,
+        ``model.armature = …``), which Pinocchio gives no way to detect, show at the next
+        access. A mapping read earlier is a snapshot and does not follow later edits. For the
+        SCARA an access costs about 40 µs (checking the structure, then grouping the
+        standard parameters); controllers read it once, at construction, not every tick.
+        """
+        if self.parameters_fn is None:
+            return _NO_PARAMETERS
+        return MappingProxyType(dict(self.parameters_fn(self)))
 
     @property
     def nq(self) -> int:
@@ -65,8 +88,9 @@ class Robot:
         """Names of the joints with degrees of freedom, in model order."""
         return [self.model.names[i] for i in range(1, self.model.njoints) if self.model.nvs[i] > 0]
 
-    def copy(self, *, name: str | None = None, parameters: Mapping[str, float] | None = None) -> Robot:
-        """An independent copy (own model and data), e.g. a plant to perturb."""
+    def copy(self, *, name: str | None = None) -> Robot:
+        """An independent copy (own model and data), e.g. a plant to perturb; its
+        ``parameters`` follow its own model."""
         model = self.model.copy()
         return Robot(
             name=name or self.name,
@@ -76,7 +100,7 @@ class Robot:
             tool_frame_id=self.tool_frame_id,
             source=self.source,
             package_dirs=self.package_dirs,
-            parameters=dict(self.parameters if parameters is None else parameters),
+            parameters_fn=self.parameters_fn,
         )
 
     def __repr__(self) -> str:
@@ -95,7 +119,7 @@ def load_urdf(
     armature: Sequence[float] | np.ndarray | None = None,
     name: str | None = None,
     check: bool = True,
-    parameters: Mapping[str, float] | None = None,
+    parameters_fn: ParametersFn | None = None,
 ) -> Robot:
     """Load a URDF into a :class:`Robot`.
 
@@ -109,10 +133,11 @@ def load_urdf(
             URDF has no tag for them, so they are set on ``model.armature``. Default zeros.
         name: the robot's name (default: the URDF's).
         check: parse with yourdfpy and check the file first (see :func:`check_urdf`).
-        parameters: nominal parameters to attach.
+        parameters_fn: derives ``Robot.parameters`` from the robot (default: none).
 
     Raises:
-        URDFError, PhysicalConsistencyError: the file is malformed or physically impossible.
+        URDFError: the file is malformed; URDFInertialError (also a PhysicalConsistencyError)
+            when a link's inertial is physically impossible.
         InvalidInputError: missing file, unknown tool frame, wrong armature shape.
     """
     path = Path(path)
@@ -127,10 +152,10 @@ def load_urdf(
             model = pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError) as exc:
         raise URDFError(str(path), None, f"Pinocchio cannot build a model from it: {exc}") from None
-    return finish_robot(model, str(path), tool_frame, package_dirs, armature, name, parameters)
+    return finish_robot(model, str(path), tool_frame, package_dirs, armature, name, parameters_fn)
 
 
-def finish_robot(model, source, tool_frame, package_dirs, armature, name, parameters) -> Robot:
+def finish_robot(model, source, tool_frame, package_dirs, armature, name, parameters_fn) -> Robot:
     """A :class:`Robot` from a built Pinocchio model: armature set, tool frame checked."""
     if armature is not None:
         arm = as_vector("armature", armature, model.nv)
@@ -151,7 +176,7 @@ def finish_robot(model, source, tool_frame, package_dirs, armature, name, parame
         tool_frame_id=model.getFrameId(tool_frame),
         source=source,
         package_dirs=tuple(str(p) for p in package_dirs),
-        parameters=dict(parameters or {}),
+        parameters_fn=parameters_fn,
     )
 
 

@@ -9,7 +9,6 @@ parameters (Khalil–Dombre, docs/model.md).
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 import os
 from collections.abc import Sequence
@@ -18,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import InvalidInputError
+from ..exceptions import NotAScaraError
 from .dynamics import gravity, mass_matrix
 from .parameters import TABLE1, group_base_parameters, scara_link_inertias
 from .robot import Robot, finish_robot, load_urdf
@@ -39,22 +38,34 @@ def load_scara(path: str | os.PathLike[str] | None = None) -> Robot:
             copy); it must have the SCARA's structure.
 
     Returns:
-        A :class:`Robot` named ``"scara"`` with tool frame ``"tool"`` and ``parameters`` the
-        base parameters computed from the loaded model (:func:`scara_base_parameters`).
+        A :class:`Robot` named ``"scara"`` with tool frame ``"tool"`` whose ``parameters`` are
+        the base parameters of its model (:func:`scara_base_parameters`, recomputed at each
+        access).
+
+    Raises:
+        NotAScaraError: the URDF describes another robot.
+        URDFError: the file is malformed (see :func:`~scara_pin.model.robot.load_urdf`).
     """
     _links, armature = scara_link_inertias()
     if path is None:
         path = packaged_urdf_path()
-    robot = load_urdf(path, tool_frame="tool", armature=armature, name="scara")
-    return dataclasses.replace(robot, parameters=scara_base_parameters(robot))
+    robot = load_urdf(path, name="scara")
+    return _as_scara(robot.model, robot.source, armature)
 
 
 def load_scara_from_xml(xml: str, *, armature: Sequence[float] | np.ndarray | None = None) -> Robot:
     """Like :func:`load_scara` from URDF text (checked the same way)."""
     check_urdf(xml=xml)
     model = pin.buildModelFromXML(xml)
-    robot = finish_robot(model, "<string>", "tool", (), armature, "scara", None)
-    return dataclasses.replace(robot, parameters=scara_base_parameters(robot))
+    return _as_scara(model, "<string>", armature)
+
+
+def _as_scara(model: pin.Model, source: str, armature) -> Robot:
+    """The SCARA Robot from a built model: its structure checked first (so another robot's
+    model says "not a SCARA" rather than failing on the armature's shape or the tool frame),
+    then armature, tool frame and the base parameters attached."""
+    scara_geometry(finish_robot(model, source, None, (), None, "scara", None))
+    return finish_robot(model, source, "tool", (), armature, "scara", scara_base_parameters)
 
 
 _SCARA_JOINTS = ("JointModelRZ", "JointModelRZ", "JointModelRZ", "JointModelPZ")
@@ -65,19 +76,33 @@ def scara_geometry(robot: Robot) -> tuple[float, float]:
 
     Structure: four joints RZ, RZ, RZ, PZ in a chain, joint frames not rotated, joint j + 1 on
     the x axis of joint j (j = 1, 2), joint 4 on the axis of joint 3.
+
+    Raises:
+        NotAScaraError: the model lacks that structure; the message says what it has instead.
     """
     model = robot.model
     kinds = tuple(model.joints[i].shortname() for i in range(1, model.njoints))
     if kinds != _SCARA_JOINTS or list(model.parents[1:]) != [0, 1, 2, 3]:
-        raise InvalidInputError("robot", robot.name, f"a SCARA chain with joints {_SCARA_JOINTS}", f"got {kinds}")
-    for j in range(1, 5):
-        placement = model.jointPlacements[j]
-        if not np.allclose(placement.rotation, np.eye(3), atol=1e-12):
-            raise InvalidInputError("robot", robot.name, "SCARA joint frames without rotation", f"joint {j} is rotated")
+        raise NotAScaraError(
+            robot.name,
+            f"a SCARA chain with joints {_SCARA_JOINTS}",
+            f"joints {kinds} with parents {list(model.parents[1:])}",
+        )
+    rotations = np.array([model.jointPlacements[j].rotation for j in range(1, 5)])
+    tilt = np.abs(rotations - np.eye(3)).max(axis=(1, 2))
+    if tilt.max() > 1e-12:
+        j = int(np.argmax(tilt > 1e-12)) + 1
+        raise NotAScaraError(
+            robot.name,
+            "a SCARA chain with joint frames without rotation",
+            f"joint {j} is rotated by {rotations[j - 1].tolist()}",
+        )
     t2, t3, t4 = (model.jointPlacements[j].translation for j in (2, 3, 4))
     if abs(t2[1]) > 1e-12 or abs(t3[1]) > 1e-12 or np.hypot(t4[0], t4[1]) > 1e-12:
-        raise InvalidInputError(
-            "robot", robot.name, "joints 2 and 3 on the x axes of joints 1 and 2, joint 4 on the axis of joint 3"
+        raise NotAScaraError(
+            robot.name,
+            "a SCARA chain with joints 2 and 3 on the x axes of joints 1 and 2, joint 4 on the axis of joint 3",
+            f"joint origins {t2.tolist()}, {t3.tolist()}, {t4.tolist()} [m]",
         )
     return float(t2[0]), float(t3[0])
 
@@ -91,7 +116,7 @@ def scara_base_parameters(robot: Robot) -> dict[str, float]:
     (Ia4, M4).
 
     Raises:
-        InvalidInputError: the model is not a SCARA (see :func:`scara_geometry`).
+        NotAScaraError: the model is not a SCARA (see :func:`scara_geometry`).
     """
     d2, d3 = scara_geometry(robot)
     model = robot.model

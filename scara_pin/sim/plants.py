@@ -17,7 +17,7 @@ import pinocchio as pin
 from ..exceptions import InvalidInputError, PhysicalConsistencyError
 from ..model.parameters import NOMINAL_BASE, TABLE1, Payload, fit_free_choices, perturb, scara_link_inertias
 from ..model.robot import Robot
-from ..model.scara import scara_base_parameters
+from ..model.scara import scara_base_parameters, scara_geometry
 
 
 def scara_plant(
@@ -36,12 +36,17 @@ def scara_plant(
         name: the plant's name.
 
     Returns:
-        A new Robot whose ``parameters`` are its base parameters, recomputed from the model
-        (so a payload shows up in them).
+        A new Robot whose ``parameters`` are its base parameters, derived from its model at
+        each access (so a payload shows up in them).
+
+    Raises:
+        NotAScaraError: ``nominal`` is not a SCARA.
+        PhysicalConsistencyError: no rigid SCARA has these base parameters.
     """
+    scara_geometry(nominal)
     values = {**NOMINAL_BASE, **(base or {})}
     links, armature = scara_link_inertias(values, fit_free_choices(values))
-    plant = nominal.copy(name=name)
+    plant = dataclasses.replace(nominal.copy(name=name), parameters_fn=scara_base_parameters)
     model = plant.model
     for j, link in enumerate(links, start=1):
         model.inertias[j] = pin.Inertia(link.mass, np.asarray(link.com, float), np.asarray(link.inertia_com, float))
@@ -51,12 +56,13 @@ def scara_plant(
         r = payload.radius
         sphere = pin.Inertia(payload.mass, np.asarray(payload.offset, float), np.eye(3) * 0.4 * payload.mass * r * r)
         model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + frame.placement.act(sphere)
-    return dataclasses.replace(plant, parameters=scara_base_parameters(plant))
+    return plant
 
 
 def perturbed_plant(nominal: Robot, fractions: Mapping[str, float], *, name: str = "plant") -> Robot:
-    """A plant whose base parameters are the nominal ones scaled by (1 + fraction)."""
-    return scara_plant(nominal, perturb(dict(nominal.parameters), fractions), name=name)
+    """A plant whose base parameters are the nominal ones (those of ``nominal``'s model, see
+    :func:`~scara_pin.model.scara.scara_base_parameters`) scaled by (1 + fraction)."""
+    return scara_plant(nominal, perturb(scara_base_parameters(nominal), fractions), name=name)
 
 
 def random_plants(
@@ -92,5 +98,10 @@ def random_plants(
             except PhysicalConsistencyError:
                 continue
         else:
-            raise PhysicalConsistencyError("<parameters>", None, f"{max_tries} draws in a row gave no rigid SCARA")
+            raise PhysicalConsistencyError(
+                "<parameters>",
+                None,
+                f"{max_tries} draws in a row gave no rigid SCARA (max_fraction {max_fraction}, last draw {fractions})",
+                value=fractions,
+            )
     return out
