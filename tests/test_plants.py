@@ -91,7 +91,7 @@ def test_random_plants_are_valid_and_reproducible(scara):
 
 
 def test_plant_parameters_follow_the_plant_model(scara):
-    plant = perturbed_plant(scara, {"MX3R": 0.2})
+    plant = perturbed_plant(scara, {"ZZ1R": 0.2})
     assert plant.parameters_fn is scara_base_parameters
     plant.model.armature[1] = 0.01  # an in-place edit shows at the next access
     assert plant.parameters["Ia2"] == 0.01 and scara.parameters["Ia2"] == 0.0
