@@ -91,6 +91,14 @@ def test_base_parameters_equal_table1(scara):
     assert dict(scara.parameters) == base
 
 
+def test_regressor_columns_are_the_base_parameters():
+    """The closed-form regressor's columns name exactly the eleven base parameters (once an
+    import-time assert in scara_regressor)."""
+    from scara_pin.model import scara_regressor as sr
+
+    assert sorted(sr.COLUMNS) == sorted(BASE_PARAMETER_NAMES) and len(set(sr.COLUMNS)) == len(sr.COLUMNS)
+
+
 def test_armature_set_by_loader(scara):
     np.testing.assert_array_equal(scara.model.armature, [0.0, 0.0, 0.0, NOMINAL_BASE["Ia4"]])
 

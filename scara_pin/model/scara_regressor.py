@@ -22,13 +22,11 @@ import numpy as np
 
 from .._validation import as_vector
 from ..exceptions import InvalidInputError
-from .parameters import BASE_PARAMETER_NAMES, D2, D3, GRAVITY, group_base_parameters
+from .parameters import D2, D3, GRAVITY, group_base_parameters
 from .scara import scara_geometry
 
 #: Columns of :func:`regressor`: the paper's order, ZZ3 and ZZ4 merged into ZZ3R, M4 appended.
 COLUMNS: tuple[str, ...] = ("ZZ1R", "ZZ2R", "ZZ3R", "MX2R", "MX3R", "MY2R", "MY3R", "Ia2", "Ia3", "Ia4", "M4")
-
-assert set(COLUMNS) == set(BASE_PARAMETER_NAMES)
 
 
 def _state(q, v, v_ref, a_ref) -> tuple[list[float], ...]:
