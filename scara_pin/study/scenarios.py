@@ -26,7 +26,9 @@ is scored by the metric the paper reports for it. The interpretations (docs/repr
 from __future__ import annotations
 
 import dataclasses
+import enum
 import math
+import numbers
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -100,6 +102,19 @@ DISTURBANCE_TIME = 0.3  # [s]
 DISTURBANCE_SIZE = 0.08  # [rad]
 
 
+class RhoChoice(enum.Enum):
+    """How a scenario's TSM controller picks ρ when no number is given.
+
+    Attributes:
+        PAPER: the paper's ρ = 0.045 (:data:`~scara_pin.control.terminal_sliding.PAPER_RHO`).
+        BOUND: ρ = ‖θ0 − θ‖, the bound the paper's proof needs, from the scenario's plant
+            (:func:`parameter_error_norm`).
+    """
+
+    PAPER = "paper"
+    BOUND = "bound"
+
+
 @dataclass(frozen=True, kw_only=True)
 class Scenario:
     """One run of one controller.
@@ -115,8 +130,13 @@ class Scenario:
             with the path's velocity (else at rest).
         plant_fractions: base parameters of the plant off by these fractions.
         kick: a position disturbance of the plant, or None.
-        rho: ρ of TSM [units of θ]; None: the paper's 0.045; "bound": ‖θ0 − θ‖.
+        rho: ρ of TSM: a number ≥ 0 [units of θ], or a :class:`RhoChoice` (default
+            ``RhoChoice.PAPER``, the paper's 0.045; ``RhoChoice.BOUND``: ‖θ0 − θ‖).
         dt: controller period [s].
+
+    Raises:
+        InvalidInputError: an unknown experiment, controller or elbow, a ρ that is neither
+            a :class:`RhoChoice` nor a finite number ≥ 0, a non-positive duration or period.
     """
 
     experiment: str
@@ -129,7 +149,7 @@ class Scenario:
     start_moving: bool = True
     plant_fractions: Mapping[str, float] = field(default_factory=dict)
     kick: PositionKick | None = None
-    rho: float | str | None = None
+    rho: float | RhoChoice = RhoChoice.PAPER
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
@@ -137,6 +157,17 @@ class Scenario:
             raise InvalidInputError("experiment", self.experiment, f"one of {list(PAPER_RESULTS)}")
         if self.controller not in ("CTC", "TSM", "TSM-printed", "GFTSM"):
             raise InvalidInputError("controller", self.controller, "'CTC', 'TSM', 'TSM-printed' or 'GFTSM'")
+        if self.elbow not in ("left", "right"):
+            raise InvalidInputError("elbow", self.elbow, "'left' or 'right'")
+        if not isinstance(self.rho, RhoChoice):
+            ok = isinstance(self.rho, numbers.Real) and not isinstance(self.rho, bool)
+            if not (ok and math.isfinite(self.rho) and self.rho >= 0):
+                choices = ", ".join(f"RhoChoice.{c.name}" for c in RhoChoice)
+                raise InvalidInputError("rho", self.rho, f"a finite number ≥ 0 or one of {choices}")
+        for name in ("duration", "dt"):
+            value = getattr(self, name)
+            if not (isinstance(value, numbers.Real) and math.isfinite(value) and value > 0):
+                raise InvalidInputError(name, value, "a finite time > 0 [s]")
 
     @property
     def name(self) -> str:
@@ -171,7 +202,13 @@ def paper_scenarios() -> list[Scenario]:
     out += _pair("uncertainty", "-35%", plant_fractions=MINUS_35)
     out += _pair("uncertainty", "right-elbow", plant_fractions=PLUS_35, elbow="right")
     out += [
-        Scenario(experiment="uncertainty", controller="TSM", variant="rho-bound", plant_fractions=PLUS_35, rho="bound")
+        Scenario(
+            experiment="uncertainty",
+            controller="TSM",
+            variant="rho-bound",
+            plant_fractions=PLUS_35,
+            rho=RhoChoice.BOUND,
+        )
     ]
     for joint in range(3):
         kick = PositionKick(time=DISTURBANCE_TIME, joint=joint, delta=DISTURBANCE_SIZE)
@@ -196,10 +233,11 @@ def make_controller(nominal: Robot, scenario: Scenario, plant: Robot | None = No
     """The scenario's controller on the nominal model (the paper's gains)."""
     if scenario.controller == "CTC":
         return ComputedTorqueController(nominal, dt=scenario.dt)
-    rho: float = PAPER_RHO
-    if scenario.rho == "bound":
+    if scenario.rho is RhoChoice.PAPER:
+        rho = PAPER_RHO
+    elif scenario.rho is RhoChoice.BOUND:
         rho = parameter_error_norm(nominal, plant if plant is not None else make_plant(nominal, scenario))
-    elif scenario.rho is not None:
+    else:
         rho = float(scenario.rho)
     if scenario.controller == "TSM-printed":
         regressor, theta0 = eq15.regressor_as_printed, eq15.theta_as_printed(nominal.parameters)
@@ -276,6 +314,7 @@ __all__ = [
     "PAPER_FIGURES",
     "PAPER_RESULTS",
     "PLUS_35",
+    "RhoChoice",
     "Scenario",
     "initial_state",
     "make_controller",
