@@ -44,7 +44,7 @@ def _print_summary(summary: dict, out=None) -> None:
 def _cmd_summary(args: argparse.Namespace) -> int:
     summary = scara_summary()
     if args.json:
-        json.dump(summary, sys.stdout, indent=2)
+        json.dump(summary, sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write("\n")
     else:
         _print_summary(summary)
@@ -59,7 +59,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = scara_summary()
-    (out / "model.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "model.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
 
     def progress(items):
         return tqdm(items, desc="scenarios", unit="run", disable=args.quiet)

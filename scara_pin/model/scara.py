@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .. import _json as strict_json
 from ..exceptions import NotAScaraError
 from .dynamics import gravity, mass_matrix
 from .parameters import TABLE1, group_base_parameters, scara_link_inertias
@@ -128,7 +129,8 @@ def scara_base_parameters(robot: Robot) -> dict[str, float]:
 
 
 def scara_summary() -> dict:
-    """The SCARA model's summary as plain data (joints, limits, base parameters, M(0), G(0))."""
+    """The SCARA model's summary as plain data (joints, limits, base parameters, M(0), G(0)),
+    strict-JSON clean (no NaN or infinity; :func:`scara_pin._json.check`)."""
     robot = load_scara()
     model = robot.model
     q0 = np.zeros(robot.nq)
@@ -145,7 +147,7 @@ def scara_summary() -> dict:
                 "armature": float(model.armature[j]),
             }
         )
-    return {
+    summary = {
         "robot": robot.name,
         "source": Path(robot.source).name,
         "tool_frame": robot.tool_frame,
@@ -155,3 +157,4 @@ def scara_summary() -> dict:
         "M(q=0)": mass_matrix(robot, q0).tolist(),
         "G(q=0)": gravity(robot, q0).tolist(),
     }
+    return strict_json.check(summary, "summary")

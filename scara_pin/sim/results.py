@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .. import _json as strict_json
 
 _ARRAYS = ("t", "q", "v", "tau", "q_ref", "v_ref", "a_ref", "x", "x_ref", "sliding")
 
@@ -67,14 +68,19 @@ class SimulationResult:
         return dataclasses.replace(self, **kw)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write to a ``.npz`` file (arrays, plus meta as JSON); returns the path."""
+        """Write to a ``.npz`` file (arrays, plus meta as strict JSON); returns the path.
+
+        Raises:
+            InvalidInputError: ``meta`` holds a NaN, an infinity or a value JSON cannot hold
+                (the message gives its key); nothing is written.
+        """
         path = Path(path)
         arrays = {n: getattr(self, n) for n in _ARRAYS if getattr(self, n) is not None}
         np.savez_compressed(
             path,
             **arrays,
             _scalars=np.array([self.dt, self.substeps], dtype=float),
-            _meta=np.array(json.dumps(self.meta)),
+            _meta=np.array(strict_json.dumps(self.meta, name="meta")),
         )
         return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")
 
@@ -84,5 +90,5 @@ class SimulationResult:
         with np.load(path, allow_pickle=False) as data:
             arrays = {n: (data[n] if n in data else None) for n in _ARRAYS}
             dt, substeps = data["_scalars"]
-            meta = json.loads(str(data["_meta"]))
+            meta = strict_json.loads(str(data["_meta"]))
         return cls(**arrays, dt=float(dt), substeps=int(substeps), meta=meta)

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from .. import _json as strict_json
 from ..model.robot import Robot
 from ..model.scara import load_scara
 from ..sim.metrics import recovery_time, settling_time
@@ -105,11 +107,56 @@ def render_table(records: Sequence[Record]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _figure(key: str, value: float | None, reason: str) -> dict:
+    """``{key: value}``, or ``{key: None, key + "_reason": reason}`` when the figure does not
+    exist (``value`` None). A NaN stays, for :func:`results_json`'s check to refuse."""
+    if value is None:
+        return {key: None, f"{key}_reason": reason}
+    return {key: float(value)}
+
+
+def _never(value: float) -> float | None:
+    """The metrics' "never within the run" (+inf) as a missing figure (None)."""
+    return None if value == math.inf else value
+
+
+def _settling(rec: Record) -> dict:
+    """Settling time to 1e-5 m [s], or None with the reason."""
+    return _figure(
+        "settling_time_1e-5_m_s",
+        _never(settling_time(rec.result, 1e-5)),
+        f"the task error never stays below 1e-5 m within the run (above it at t = {float(rec.result.t[-1]):g} s)",
+    )
+
+
+def _recovery(rec: Record) -> dict:
+    """Recovery time of the kicked joint to 1e-4 [rad | m] [s], or None with the reason."""
+    kick = rec.scenario.kick
+    if kick is None:
+        return _figure("recovery_time_1e-4_s", None, "no position kick in this scenario")
+    return _figure(
+        "recovery_time_1e-4_s",
+        _never(recovery_time(rec.result, kick.joint, start=kick.time, tolerance=1e-4)),
+        f"joint {kick.joint + 1}'s error never stays below 1e-4 after the kick at {kick.time:g} s "
+        f"(above it at t = {float(rec.result.t[-1]):g} s)",
+    )
+
+
 def results_json(records: Sequence[Record]) -> dict:
-    """Plain data: every scenario's settings and scores, and the paper's numbers."""
+    """Plain data for ``results.json``: every scenario's settings and scores, and the paper's.
+
+    Strict JSON (RFC 8259): a figure that does not exist (a run that never settles, a
+    recovery time without a kick, ρ of CTC) is ``None`` with ``<key>_reason`` beside it, never
+    NaN or infinity (checked before returning). Write it with :func:`results_json_text`
+    (``allow_nan=False``).
+
+    Raises:
+        InvalidInputError: a NaN or infinity slipped in (e.g. a score); names its place.
+    """
     runs = []
     for rec in records:
         sc = rec.scenario
+        rho = rec.result.meta.get("rho")
         runs.append(
             {
                 "name": sc.name,
@@ -123,18 +170,23 @@ def results_json(records: Sequence[Record]) -> dict:
                 "kick": None
                 if sc.kick is None
                 else {"time_s": sc.kick.time, "joint": sc.kick.joint, "delta": sc.kick.delta},
-                "rho": rec.result.meta.get("rho"),
+                **_figure("rho", rho, f"{sc.controller} has no ρ"),
                 "dt_s": sc.dt,
                 "substeps": rec.result.substeps,
                 "scores": rec.scores,
-                "settling_time_1e-5_m_s": settling_time(rec.result, 1e-5),
-                "recovery_time_1e-4_s": None
-                if sc.kick is None
-                else recovery_time(rec.result, sc.kick.joint, start=sc.kick.time, tolerance=1e-4),
+                **_settling(rec),
+                **_recovery(rec),
                 "peak_torque": [float(x) for x in abs(rec.result.tau).max(axis=0)],
             }
         )
-    return {"paper": PAPER_RESULTS, "runs": runs}
+    return strict_json.check({"paper": PAPER_RESULTS, "runs": runs}, "results.json")
+
+
+def results_json_text(records: Sequence[Record]) -> str:
+    """The text of ``results.json``: :func:`results_json` as strict JSON, indented, with a
+    final newline; a NaN or infinity that slipped in raises
+    :class:`~scara_pin.exceptions.InvalidInputError` naming its place."""
+    return strict_json.dumps(results_json(records), name="results.json", indent=2) + "\n"
 
 
 def write_figures(records: Sequence[Record], out: Path) -> list[Path]:

@@ -1,0 +1,76 @@
+"""Strict JSON (RFC 8259) for every file and stream scara-pin writes.
+
+Python's :func:`json.dumps` writes ``NaN``, ``Infinity`` and ``-Infinity`` by default, which
+browsers' ``JSON.parse``, jq and most languages reject. Data meant for JSON holds ``None``
+(→ ``null``) where a number does not exist, with the reason in a field beside it;
+:func:`dumps` refuses anything else, naming where the offending value sits.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from .exceptions import InvalidInputError
+
+
+def _find_non_finite(obj: Any, path: str) -> tuple[str, float] | None:
+    """(path, value) of the first non-finite float in nested dicts, lists and tuples."""
+    if isinstance(obj, float):
+        return None if math.isfinite(obj) else (path, obj)
+    if isinstance(obj, Mapping):
+        for key, value in obj.items():
+            found = _find_non_finite(value, f"{path}[{key!r}]")
+            if found:
+                return found
+    elif isinstance(obj, (list, tuple)):
+        for i, value in enumerate(obj):
+            found = _find_non_finite(value, f"{path}[{i}]")
+            if found:
+                return found
+    return None
+
+
+def check(obj: Any, name: str = "data") -> Any:
+    """Return ``obj`` unchanged, or raise if a NaN or infinite number sits in it.
+
+    Raises:
+        InvalidInputError: ``argument`` is the value's path, e.g. ``data['runs'][3]['rho']``.
+    """
+    found = _find_non_finite(obj, name)
+    if found:
+        path, value = found
+        raise InvalidInputError(path, value, "a finite number, or None with the reason beside it (strict JSON)")
+    return obj
+
+
+def dumps(obj: Any, *, name: str = "data", **kwargs: Any) -> str:
+    """``json.dumps(obj, allow_nan=False, **kwargs)``, with an error that says where.
+
+    Args:
+        obj: plain data (dicts, lists, str, int, float, bool, None); numpy scalars are not
+            plain data (convert them with ``float``/``int`` or ``.tolist()``).
+        name: what ``obj`` is, for the error message (e.g. ``"results.json"``).
+        kwargs: passed to :func:`json.dumps` (``indent``, ``sort_keys``, …).
+
+    Raises:
+        InvalidInputError: a NaN or infinite number (``argument`` is its path, e.g.
+            ``data['runs'][3]['settling_time']``), or a value JSON cannot hold.
+    """
+    check(obj, name)
+    try:
+        return json.dumps(obj, allow_nan=False, **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(name, obj, "plain data strict JSON can hold", str(exc)) from None
+
+
+def _refuse_constant(token: str) -> float:
+    raise ValueError(f"not strict JSON: {token}")
+
+
+def loads(text: str) -> Any:
+    """Parse strict JSON: ``NaN``, ``Infinity`` and ``-Infinity`` raise :class:`ValueError`
+    (what a browser's ``JSON.parse`` does)."""
+    return json.loads(text, parse_constant=_refuse_constant)
