@@ -135,22 +135,50 @@ def test_free_flyer_coriolis_is_not_torsion_free(example_robots):
 
 
 @pytest.mark.parametrize("shape, rank", [((30, 12), 7), ((8, 12), 5), ((40, 7), 6)])
-def test_pivoted_qr(shape, rank):
+def test_column_basis(shape, rank):
     gen = rng(9)
     m, n = shape
     a = gen.standard_normal((m, rank)) @ gen.standard_normal((rank, n))
-    a[:, 3] = a[:, 1]  # an exactly repeated column: the first one must be picked
-    q, r, perm = bp.pivoted_qr(a)
-    p = min(m, n)
-    assert q.shape == (m, p) and r.shape == (p, n)
-    np.testing.assert_allclose(q.T @ q, np.eye(p), atol=1e-13)
-    np.testing.assert_allclose(q @ r, a[:, perm], atol=1e-12 * np.abs(a).max())
-    np.testing.assert_array_equal(r, np.triu(r))
-    d = np.abs(np.diag(r))
-    assert np.all(d[1:] <= d[:-1] * (1 + 1e-9))
-    assert np.count_nonzero(d > 1e-10 * d[0]) == rank
-    assert sorted(perm.tolist()) == list(range(n))
-    assert 3 not in perm[:rank]  # tied with column 1 whenever it could be picked; the lower index wins
+    a[:, 3] = a[:, 1]  # an exactly repeated column: the first one must be independent
+    ind, k, diag, residuals = bp.column_basis(a)
+    dep = np.setdiff1d(np.arange(n), ind)
+    # the lexicographically first basis: generic columns are independent until the rank is
+    # reached, except the repeat of column 1
+    expected = [j for j in range(n) if j != 3][:rank]
+    assert ind.tolist() == expected and 3 not in ind
+    assert k.shape == (rank, n - rank)
+    np.testing.assert_allclose(a[:, dep], a[:, ind] @ k, atol=1e-12 * np.abs(a).max())
+    assert diag.shape == (min(m, n),) and np.all(diag[1:] <= diag[:-1] * (1 + 1e-9))
+    assert np.count_nonzero(diag > bp.DEFAULT_TOLERANCE) == rank
+    assert np.all(residuals[ind] > 1e-3) and np.all(residuals[dep] < 1e-12)
+
+
+def test_column_basis_ignores_how_lapack_breaks_ties():
+    """Equal-norm columns in any order: the first of each equal pair is independent, however
+    the pivoted QR orders them (the reason for the ordered selection)."""
+    gen = rng(15)
+    base = gen.standard_normal((20, 4))
+    for order in ([0, 1, 2, 3, 0, 1, 2, 3], [3, 2, 1, 0, 3, 2, 1, 0], [0, 0, 1, 1, 2, 2, 3, 3]):
+        a = base[:, order]
+        ind, k, _, _ = bp.column_basis(a)
+        firsts = sorted({c: i for i, c in reversed(list(enumerate(order)))}.values())
+        assert ind.tolist() == firsts
+
+
+def test_column_basis_refuses_a_tolerance_inside_no_gap():
+    """e1, e1 + 0.9e-3 e2, e1 − 0.9e-3 e2 at tolerance 1e-3: the pivoted QR sees rank 2 (the
+    last two differ by 1.8e-3), the ordered selection one column (each is 0.9e-3 from e1)."""
+    e1, e2 = np.linalg.qr(rng(16).standard_normal((10, 2)))[0].T
+    a = np.column_stack([e1, e1 + 0.9e-3 * e2, e1 - 0.9e-3 * e2])
+    with pytest.raises(sp.InvalidInputError, match=r"^tolerance: .*rank gap.*rank 2, the ordered selection finds 1"):
+        bp.column_basis(a, tolerance=1e-3)
+
+
+@pytest.mark.parametrize("name", ["scara", "ur5", "solo12"])
+def test_base_parameter_names_do_not_depend_on_the_seed(name, scara, example_robots):
+    robot = scara if name == "scara" else example_robots[name]
+    names = {bp.base_parameters(robot, seed=seed).independent_names for seed in range(3)}
+    assert len(names) == 1
 
 
 def _fresh_check(robot, base, offset):
@@ -243,8 +271,7 @@ def test_free_flyer_coriolis_sees_one_more_parameter_than_rnea(example_robots):
         slotine.append(rg.slotine_li_regressor(solo, q, v, v_ref, a_ref))
 
     def rank(rows):
-        d = np.abs(np.diag(bp.pivoted_qr(np.vstack(rows))[1]))
-        return int(np.count_nonzero(d > bp.DEFAULT_TOLERANCE * d[0]))
+        return bp.column_basis(np.vstack(rows))[0].size
 
     assert (rank(torque), rank(slotine)) == (111, 112)
     ranks = {kind: bp.base_parameters(solo, kind=kind).rank for kind in bp.KINDS}

@@ -1,10 +1,23 @@
 """Base parameters of any robot by numerical reduction, and least-squares identification.
 
 :func:`base_parameters` stacks regressors (torque and/or Slotine–Li) at seeded random samples,
-W (N nv × n), and factors W P = Q R by Householder QR with column pivoting. A column is
-independent when |R_kk| > tolerance · |R_11| (default 1e-8: for the SCARA, UR5 and solo12 the dependent
-columns sit below 1e-15, the weakest independent ones above 1e-2). With R = [R11 R12; 0 ≈0],
-W_dep = W_ind K, K = R11⁻¹ R12, so Y π = Y_ind θ with θ = π_ind + K π_dep = β π.
+W (N nv × n), and reduces it with :func:`column_basis`:
+
+1. **Rank** from scipy's Householder QR with column pivoting (LAPACK ``dgeqp3``,
+   ``scipy.linalg.qr(W, mode="economic", pivoting=True)``): W P = Q R, and the rank r counts
+   |R_kk| > tolerance · |R_11| (default 1e-8: for the SCARA, UR5, panda and solo12 the
+   dependent columns sit below 1e-15, the weakest independent ones above 1e-2).
+2. **Names** by a rule that does not depend on how LAPACK breaks ties between columns of
+   equal norm (it does so by position, and positions move with every swap), nor on the
+   samples: a standard parameter is independent when its column is not a combination of the
+   columns *before* it, in standard-parameter order (body by body m, mx, …, Izz, then the
+   rotor inertias). This is the lexicographically first basis of W's columns, Gautier's
+   convention and Khalil–Dombre's (a parameter is grouped into earlier ones: M2 into ZZ1R,
+   ZZ4 into ZZ3R). It is computed on C = Q₁ᵀ W (r × n, the coordinates of W's columns in
+   the range of the pivoted QR) by Gram–Schmidt in column order, with the same tolerance; the
+   count must equal r. For those four robots the names are the same for every seed tried.
+3. **Grouping**: with C_ind K = C_dep, W_dep = W_ind K, so Y π = Y_ind θ with
+   θ = π_ind + K π_dep = β π.
 """
 
 from __future__ import annotations
@@ -25,54 +38,64 @@ from .robot import Robot
 DEFAULT_TOLERANCE = 1e-8
 
 
-def pivoted_qr(a) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Householder QR with column pivoting (Businger–Golub): A[:, perm] = Q R.
+def column_basis(a, tolerance: float = DEFAULT_TOLERANCE) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The lexicographically first basis of a matrix's columns, and the others in it.
 
-    At step k the remaining column of largest norm (below row k) is moved to position k;
-    columns whose norms agree to a relative 1e-10 count as equal and the one with the lowest
-    original index is taken (exactly repeated columns: the first one is independent). |R_kk| is then
-    non-increasing.
+    The rank comes from scipy's pivoted QR, A P = Q R (``scipy.linalg.qr`` with
+    ``pivoting=True``); the basis is chosen in column order on C = Q₁ᵀ A (module docstring),
+    so equal-norm columns cannot swap names: of two equal columns the first is independent.
 
     Args:
         a: matrix (m, n).
+        tolerance: relative rank tolerance, in (0, 1).
 
     Returns:
-        (Q (m, p), R (p, n), perm (n,)) with p = min(m, n), Q orthonormal columns, R upper
-        trapezoidal.
+        (independent, k, diagonal, residuals): ``independent`` the indices of the basis
+        columns, increasing, shape (r,); ``k`` (r, n − r) with
+        ``a[:, dependent] ≈ a[:, independent] @ k`` (``dependent`` the other indices,
+        increasing); ``diagonal`` |R_kk| / |R_11| of the pivoted QR in its pivot order, (p,)
+        with p = min(m, n), non-increasing; ``residuals`` (n,), each column's distance from
+        the span of the basis columns before it, relative to |R_11| (> tolerance exactly for
+        the basis columns).
+
+    Raises:
+        InvalidInputError: the rank of the pivoted QR and the number of columns the ordered
+            selection finds disagree (the tolerance lies inside neither gap).
     """
-    r = np.array(as_array("a", a, (None, None)), dtype=float)
-    m, n = r.shape
-    p = min(m, n)
-    perm = np.arange(n)
-    reflectors = []
-    for k in range(p):
-        norms = np.einsum("ij,ij->j", r[k:, k:], r[k:, k:])
-        top = norms.max()
-        if top > 0:
-            ties = k + np.flatnonzero(norms >= top * (1.0 - 1e-10))
-            pick = int(ties[np.argmin(perm[ties])])
-        else:
-            pick = k
-        if pick != k:
-            r[:, [k, pick]] = r[:, [pick, k]]
-            perm[[k, pick]] = perm[[pick, k]]
-        x = r[k:, k]
-        alpha = math.sqrt(float(x @ x))
-        if alpha == 0.0:
-            reflectors.append(None)
-            continue
-        u = x.copy()
-        u[0] += math.copysign(alpha, x[0])
-        u /= math.sqrt(float(u @ u))
-        r[k:, k:] -= 2.0 * np.outer(u, u @ r[k:, k:])
-        r[k + 1 :, k] = 0.0
-        reflectors.append(u)
-    q = np.eye(m, p)
-    for k in range(p - 1, -1, -1):
-        u = reflectors[k]
-        if u is not None:
-            q[k:, :] -= 2.0 * np.outer(u, u @ q[k:, :])
-    return q, np.triu(r[:p, :]), perm
+    import scipy.linalg  # ~0.15 s to import; only the reduction needs it
+
+    w = as_array("a", a, (None, None))
+    n = w.shape[1]
+    _, r_mat, perm = scipy.linalg.qr(w, mode="economic", pivoting=True)
+    diag = np.abs(np.diag(r_mat))
+    scale = diag[0] if diag.size and diag[0] > 0 else 1.0
+    diag = diag / scale
+    rank = int(np.count_nonzero(diag > tolerance))
+    coords = np.empty((rank, n))
+    coords[:, perm] = r_mat[:rank]  # A ≈ Q₁ coords: the columns in the range's coordinates
+    basis = np.zeros((rank, 0))
+    residuals = np.empty(n)
+    independent = []
+    for j in range(n):
+        x = coords[:, j].copy()
+        for _ in range(2):  # Gram–Schmidt twice is enough (Giraud et al. 2005)
+            x -= basis @ (basis.T @ x)
+        norm = float(np.linalg.norm(x))
+        residuals[j] = norm / scale
+        if residuals[j] > tolerance:
+            independent.append(j)
+            basis = np.column_stack([basis, x / norm])
+    if len(independent) != rank:
+        raise InvalidInputError(
+            "tolerance",
+            tolerance,
+            "a tolerance inside the rank gap",
+            f"the pivoted QR has rank {rank}, the ordered selection finds {len(independent)} columns",
+        )
+    ind = np.array(independent, dtype=int)
+    dep = np.setdiff1d(np.arange(n), ind)
+    k = np.linalg.solve(coords[:, ind], coords[:, dep]) if rank else np.zeros((0, dep.size))
+    return ind, k, diag, residuals
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -87,8 +110,8 @@ class BaseParameters:
 
     Attributes:
         rank: number of base parameters r.
-        independent: indices (into the standard parameters) of the independent columns, in
-            pivot order, shape (r,).
+        independent: indices (into the standard parameters) of the independent columns,
+            increasing, shape (r,): the first columns that span the regressor (module docstring).
         independent_names: their standard names.
         names: the base parameters' names (by default ``independent_names``).
         standard_names: names of the standard parameters, (n,).
@@ -97,8 +120,11 @@ class BaseParameters:
         regressor_map: R, (n, r): Y_base = Y R (a column selection, or a selection followed
             by a change of basis, see :meth:`expressed_in`).
         tolerance: the relative rank tolerance used.
-        diagonal: |R_kk| / |R_11| of the pivoted QR, in pivot order (the rank gap is between
-            entries r − 1 and r).
+        diagonal: |R_kk| / |R_11| of the pivoted QR, in pivot order, (n,) (zero-padded; the
+            rank gap is between entries r − 1 and r).
+        residuals: each standard column's distance from the span of the independent columns
+            before it, relative to |R_11|, (n,) (the ordered selection's gap: above the
+            tolerance exactly at ``independent``).
     """
 
     rank: int
@@ -110,6 +136,7 @@ class BaseParameters:
     regressor_map: np.ndarray = field(repr=False)
     tolerance: float
     diagonal: np.ndarray = field(repr=False)
+    residuals: np.ndarray = field(repr=False)
 
     def __post_init__(self) -> None:
         n, r = len(self.standard_names), self.rank
@@ -120,12 +147,23 @@ class BaseParameters:
         object.__setattr__(self, "grouping", _readonly(self.grouping))
         object.__setattr__(self, "regressor_map", _readonly(self.regressor_map))
         object.__setattr__(self, "diagonal", _readonly(self.diagonal))
+        object.__setattr__(self, "residuals", _readonly(self.residuals))
 
     @property
     def gap(self) -> tuple[float, float]:
-        """(|R_rr| / |R_11| of the weakest independent column, of the strongest dependent one)."""
-        weakest = float(self.diagonal[self.rank - 1]) if self.rank else math.inf
-        dependent = float(self.diagonal[self.rank]) if self.rank < len(self.diagonal) else 0.0
+        """(weakest independent, strongest dependent), relative to |R_11|: the narrower of the
+        pivoted QR's gap (|R_rr|, |R_r+1,r+1|) and the ordered selection's (``residuals``)."""
+        n, r = len(self.standard_names), self.rank
+        dependent_mask = np.ones(n, dtype=bool)
+        dependent_mask[list(self.independent)] = False
+        weakest = min(
+            float(self.diagonal[r - 1]) if r else math.inf,
+            float(self.residuals[list(self.independent)].min()) if r else math.inf,
+        )
+        dependent = max(
+            float(self.diagonal[r]) if r < len(self.diagonal) else 0.0,
+            float(self.residuals[dependent_mask].max()) if r < n else 0.0,
+        )
         return weakest, dependent
 
     def regressor(self, y_standard) -> np.ndarray:
@@ -180,6 +218,7 @@ class BaseParameters:
             regressor_map=select @ np.linalg.inv(t),
             tolerance=self.tolerance,
             diagonal=self.diagonal,
+            residuals=self.residuals,
         )
 
     def describe(self, threshold: float = 1e-9) -> list[str]:
@@ -226,8 +265,9 @@ def base_parameters(
     """Base parameters by numerical reduction (QR with column pivoting over random samples).
 
     Stacks, at each seeded random sample (:func:`random_sample`), the torque regressor
-    Y(q, q̇, q̈) (q̈ = q̈r) and/or the Slotine–Li regressor Y(q, q̇, q̇r, q̈r); then
-    W P = Q R (:func:`pivoted_qr`) and a column is independent when |R_kk| > tolerance · |R_11|.
+    Y(q, q̇, q̈) (q̈ = q̈r) and/or the Slotine–Li regressor Y(q, q̇, q̇r, q̈r) into W; then
+    :func:`column_basis` (W): the rank from scipy's pivoted QR, the independent standard
+    parameters the first ones whose columns span W (the same for every seed).
 
     The two kinds agree for fixed-base robots (the SCARA: 11, UR5: 40). With a free flyer
     Pinocchio's C sees one combination that RNEA does not (solo12: 112 against 111; equal rotor
@@ -266,14 +306,11 @@ def base_parameters(
         if kind != "torque":
             rows.append(slotine_li_regressor(robot, q, v, v_ref, a_ref))
     w = np.vstack(rows)
-    _, r_mat, perm = pivoted_qr(w)
-    diag = np.abs(np.diag(r_mat))
-    diag = diag / diag[0] if diag[0] > 0 else diag
+    ind, k, diag, residuals = column_basis(w, tolerance)
+    rank = ind.size
+    dep = np.setdiff1d(np.arange(n), ind)
     full = np.zeros(n)
     full[: diag.size] = diag
-    rank = int(np.count_nonzero(full > tolerance))
-    ind, dep = perm[:rank], perm[rank:]
-    k = np.linalg.solve(r_mat[:rank, :rank], r_mat[:rank, rank:])
     beta = np.zeros((rank, n))
     beta[range(rank), ind] = 1.0
     beta[:, dep] = k
@@ -290,6 +327,7 @@ def base_parameters(
         regressor_map=select,
         tolerance=tolerance,
         diagonal=full,
+        residuals=residuals,
     )
 
 
