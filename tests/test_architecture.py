@@ -103,3 +103,25 @@ def test_module_level_imports_have_no_cycle():
 def test_modules_stay_small(module):
     lines = len(MODULES[module].read_text().splitlines())
     assert lines <= MAX_LINES, f"{module} has {lines} lines (keep modules under about 400)"
+
+
+def test_readme_map_matches_the_tree():
+    """The README's package map lists exactly the modules there are, each in its package."""
+    text = (PACKAGE.parent / "README.md").read_text()
+    block = text.split("<!-- package-map:start", 1)[1].split("<!-- package-map:end -->", 1)[0]
+    block = block.split("```", 2)[1]
+    listed, package = set(), None
+    for line in block.splitlines():
+        stripped = line.strip()
+        indent = len(line) - len(stripped)
+        name = stripped.split(" ", 1)[0]
+        if name.endswith("/") and indent == 2:
+            package = name[:-1]
+        elif name.endswith(".py"):
+            listed.add(name if indent == 2 else f"{package}/{name}")
+    actual = {
+        str(p.relative_to(PACKAGE))
+        for p in PACKAGE.rglob("*.py")
+        if p.name != "__init__.py" or p.parent == PACKAGE
+    }
+    assert listed == actual, f"README map: missing {sorted(actual - listed)}, extra {sorted(listed - actual)}"
