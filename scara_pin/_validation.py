@@ -1,7 +1,18 @@
-"""Checks shared by every public entry point: shapes, finiteness, positivity."""
+"""Checks shared by every public entry point: shapes, finiteness, positivity.
+
+These run once per public call, so they are on the hot path of anything that calls a public
+function in a loop. :func:`as_array` therefore has a fast path for the common case, a float64
+``numpy.ndarray`` of the right shape: its entries are finite exactly when their sum is (a NaN or
+an infinity makes the sum NaN or infinite), so one sum replaces ``np.all(np.isfinite(...))``.
+The sum of finite entries can still overflow to ±inf (two entries of 1e308); then the full check
+decides, so a finite huge value is never mistaken for an infinite one. The fast path returns the
+array itself, as :func:`numpy.asarray` does; anything else (lists, other dtypes, subclasses,
+wrong shapes, non-finite entries) takes the full path, whose errors name the argument.
+"""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -21,11 +32,14 @@ def as_array(name: str, value: Any, shape: tuple[int | None, ...]) -> np.ndarray
         ShapeError: the shape differs from ``shape``.
         NonFiniteError: an entry is NaN or infinite.
     """
+    if type(value) is np.ndarray and value.dtype == _FLOAT and _shape_matches(value.shape, shape):
+        if math.isfinite(_sum(value)):
+            return value
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(name, value, f"a real array of shape {_fmt(shape)}", str(exc)) from None
-    if arr.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, arr.shape)):
+    if not _shape_matches(arr.shape, shape):
         raise ShapeError(name, value, f"an array of shape {_fmt(shape)}", f"shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
@@ -36,8 +50,37 @@ def as_array(name: str, value: Any, shape: tuple[int | None, ...]) -> np.ndarray
 
 
 def as_vector(name: str, value: Any, size: int) -> np.ndarray:
-    """A finite vector of length ``size`` (see :func:`as_array`)."""
+    """A finite vector of length ``size`` (see :func:`as_array`, including its fast path)."""
+    if type(value) is np.ndarray and value.dtype == _FLOAT and value.shape == (size,):
+        if math.isfinite(_sum(value)):
+            return value
     return as_array(name, value, (size,))
+
+
+def is_finite_vector(value: np.ndarray) -> bool:
+    """Whether every entry of a float64 vector is finite; one sum, the full check on overflow.
+
+    For hot loops that already know the array's type and shape (the simulator's state): it
+    costs a fraction of ``np.all(np.isfinite(value))`` on short vectors.
+    """
+    return math.isfinite(_sum(value)) or bool(np.isfinite(value).all())
+
+
+_FLOAT = np.dtype(np.float64)
+
+#: Above this many entries numpy's sum beats converting to a list.
+_LIST_SUM_MAX = 64
+
+
+def _sum(arr: np.ndarray) -> float:
+    if arr.size <= _LIST_SUM_MAX:
+        return sum(arr.ravel().tolist())
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow means: do the full check
+        return float(arr.sum())
+
+
+def _shape_matches(actual: tuple[int, ...], shape: tuple[int | None, ...]) -> bool:
+    return len(actual) == len(shape) and all(s is None or s == n for s, n in zip(shape, actual))
 
 
 def positive_scalar(name: str, value: Any, *, allow_zero: bool = False) -> float:

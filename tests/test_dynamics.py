@@ -8,7 +8,9 @@ import pytest
 from numerics import derivative, random_state, rng
 
 import scara_pin as sp
+from scara_pin._validation import as_array, as_vector, is_finite_vector
 from scara_pin.exceptions import NonFiniteError, ShapeError
+from scara_pin.model import dynamics as dy
 from scara_pin.model import kinetic_energy, nonlinear_effects, potential_energy
 
 N_STATES = 25
@@ -117,3 +119,73 @@ def test_free_flyer_sizes(example_robots):
     assert solo.nq == solo.nv + 1
     with pytest.raises(ShapeError, match=r"^q: .*\(19,\)"):
         sp.gravity(solo, np.zeros(solo.nv))
+
+
+# --- the unchecked core and the fast validation path ---------------------------------------------
+
+
+def test_core_reference_torque_is_m_ar_plus_c_vr_plus_g(robot):
+    """The one M q̈r + C q̇r + G of the package: the public M, C, G composed, and RNEA at q̇r = q̇."""
+    gen = rng(16)
+    for _ in range(5):
+        q, v, a = random_state(robot, gen)
+        v_r = v + gen.standard_normal(robot.nv)
+        expected = sp.mass_matrix(robot, q) @ a + sp.coriolis_matrix(robot, q, v) @ v_r + sp.gravity(robot, q)
+        np.testing.assert_allclose(dy.reference_torque(robot.model, robot.data, q, v, v_r, a), expected, rtol=1e-12)
+        rnea = sp.inverse_dynamics(robot, q, v, a)
+        np.testing.assert_allclose(dy.reference_torque(robot.model, robot.data, q, v, v, a), rnea, atol=1e-10)
+
+
+def test_core_results_do_not_alias_pinocchio_data(robot):
+    """The core returns Pinocchio's arrays without copying: they must be fresh, not views of data."""
+    model, data = robot.model, robot.data
+    q, v, a = random_state(robot, rng(17))
+    outputs = {
+        "M": (dy.mass(model, data, q), data.M),
+        "C": (dy.coriolis(model, data, q, v), data.C),
+        "G": (dy.generalized_gravity(model, data, q), data.g),
+        "tau": (dy.rnea(model, data, q, v, a), data.tau),
+        "ddq": (dy.aba(model, data, q, v, a), data.ddq),
+    }
+    for name, (out, field) in outputs.items():
+        assert not np.shares_memory(out, field), name
+
+
+@pytest.mark.parametrize(
+    "bad, error, match",
+    [
+        ([0.0, np.nan, 0.0, 0.0], NonFiniteError, r"^q: expected finite entries.*index \(1,\)"),
+        ([np.inf, -np.inf, 0.0, 0.0], NonFiniteError, r"^q: expected finite entries.*index \(0,\)"),
+        ([1e308, 1e308, np.inf, 0.0], NonFiniteError, r"^q: expected finite entries.*index \(2,\)"),
+        ([1e308, -1e308, np.nan, 1e308], NonFiniteError, r"^q: expected finite entries.*index \(2,\)"),
+    ],
+)
+def test_fast_validation_path_rejects_non_finite(scara, bad, error, match):
+    """The fast path's finite sum never lets NaN or ±inf through, whatever the other entries."""
+    with pytest.raises(error, match=match) as info:
+        sp.mass_matrix(scara, np.array(bad))
+    assert info.value.argument == "q"
+
+
+def test_fast_validation_path_accepts_huge_finite_values():
+    """A sum that overflows (1e308 + 1e308) falls back to the full check, which accepts it."""
+    huge = np.array([1e308, 1e308, 1e308, -1e308])
+    assert as_vector("q", huge, 4) is huge
+    table = np.full((3, 4), 1e308)
+    assert as_array("x", table, (None, 4)) is table
+    big = np.full((100, 4), 1e308)  # above the list-sum size: numpy's sum, same fallback
+    assert as_array("x", big, (100, 4)) is big
+    big[50, 2] = np.nan
+    with pytest.raises(NonFiniteError, match=r"(?s)^x: expected finite entries.*index \(50, 2\)"):
+        as_array("x", big, (100, 4))
+    assert is_finite_vector(huge) and not is_finite_vector(np.array([1e308, np.inf]))
+
+
+def test_fast_validation_path_keeps_the_slow_paths_conversions():
+    """Lists, integer arrays, float32 and subclasses still convert (to a float64 array)."""
+    for value in ([0, 1, 2, 3], np.arange(4), np.arange(4, dtype=np.float32), np.ma.masked_array(np.arange(4.0))):
+        out = as_vector("q", value, 4)
+        assert type(out) is np.ndarray and out.dtype == np.float64
+        np.testing.assert_array_equal(out, [0.0, 1.0, 2.0, 3.0])
+    with pytest.raises(ShapeError, match=r"^q: expected an array of shape \(4,\)"):
+        as_vector("q", np.zeros((4, 1)), 4)

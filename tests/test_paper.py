@@ -21,10 +21,10 @@ from scara_pin.exceptions import NonFiniteError, ShapeError
 from scara_pin.model import reduction as bp
 from scara_pin.model import regressor as rg
 from scara_pin.model import scara_regressor as sr
+from scara_pin.model.dynamics import reference_torque
 from scara_pin.model.parameters import D2, D3, GRAVITY, NOMINAL_BASE, TABLE1
 from scara_pin.study import eq15
 from scara_pin.study import regressor_report as rr
-from scara_pin.study.regressor_report import _reference
 
 N_STATES = 15
 
@@ -81,7 +81,7 @@ def pinocchio_base(scara):
 def test_regressor_identity(scara):
     theta = sr.theta(scara.parameters)
     for q, v, vr, ar in _states(1):
-        ref = _reference(scara, q, v, vr, ar)
+        ref = reference_torque(scara.model, scara.data, q, v, vr, ar)
         np.testing.assert_allclose(sr.regressor(q, v, vr, ar) @ theta, ref, rtol=0, atol=1e-10 * np.abs(ref).max())
 
 

@@ -18,7 +18,8 @@ from scara_pin.model import BASE_PARAMETER_NAMES
 from scara_pin.model import reduction as bp
 from scara_pin.model import regressor as rg
 from scara_pin.model import scara_regressor as sr
-from scara_pin.study.regressor_report import _reference, with_random_armature
+from scara_pin.model.dynamics import reference_torque
+from scara_pin.study.regressor_report import with_random_armature
 
 N_STATES = 15
 RTOL = 1e-10
@@ -90,7 +91,7 @@ def test_slotine_li_identity(robot, method):
     for q, v, v_ref, a_ref in _states(robot, 3):
         assert np.abs(v_ref - v).min() > 0
         y = rg.slotine_li_regressor(robot, q, v, v_ref, a_ref, method=method)
-        _close(y @ pi, _reference(robot, q, v, v_ref, a_ref))
+        _close(y @ pi, reference_torque(robot.model, robot.data, q, v, v_ref, a_ref))
 
 
 def test_slotine_li_constructions_agree_column_by_column(robot):

@@ -1,10 +1,30 @@
-"""Rigid-body dynamics from Pinocchio, with checked inputs.
+"""Rigid-body dynamics from Pinocchio: a fast unchecked core and the checked public functions.
 
 The model is  M(q) q̈ + C(q, q̇) q̇ + G(q) = τ  (the paper's Eq. 1 without friction and
 disturbance), with M including the rotor inertias ``model.armature`` on its diagonal (Pinocchio's
-CRBA, RNEA and ABA all include them). Every function takes the :class:`~scara_pin.model.robot.Robot`
-first; configurations have shape (nq,), velocities, accelerations and torques (nv,).
-Units: q [rad | m], q̇ [rad/s | m/s], q̈ [rad/s² | m/s²], τ [N·m | N].
+CRBA, RNEA and ABA all include them). Configurations have shape (nq,), velocities,
+accelerations and torques (nv,). Units: q [rad | m], q̇ [rad/s | m/s], q̈ [rad/s² | m/s²],
+τ [N·m | N].
+
+The core
+--------
+:func:`mass`, :func:`coriolis`, :func:`generalized_gravity`, :func:`rnea`, :func:`aba` and
+:func:`reference_torque` take a Pinocchio ``(model, data)`` pair and *unchecked* inputs:
+float64 arrays of shape (nq,) or (nv,) with finite entries, as Pinocchio's algorithms assume.
+They are what the controllers, the simulator, the regressor checks and the benchmarks call
+every tick; each returns a fresh array (Pinocchio 4's bindings copy ``data.M``, ``data.tau``,
+… on return, so nothing aliases ``data``). The first five *are* Pinocchio's functions (no
+wrapper, no overhead); in particular ``pin.crba`` has returned the full symmetric M since
+Pinocchio 4 (the project requires pin ≥ 4.1; tests/test_dynamics.py checks M = Mᵀ exactly),
+so no triangle is mirrored. :func:`reference_torque` is the one place M q̈r + C q̇r + G is
+written.
+
+The public functions
+--------------------
+:func:`mass_matrix`, :func:`coriolis_matrix`, :func:`gravity`, :func:`inverse_dynamics`,
+:func:`forward_dynamics`, … take the :class:`~scara_pin.model.robot.Robot` first, validate
+their arguments once (shape and finiteness, naming the argument: :mod:`scara_pin._validation`,
+whose fast path costs well under a microsecond for a float64 array), then call the core.
 """
 
 from __future__ import annotations
@@ -14,6 +34,37 @@ import pinocchio as pin
 
 from .._validation import as_vector
 from .robot import Robot
+
+#: M(q), (nv, nv), full and symmetric: ``mass(model, data, q)`` (CRBA).
+mass = pin.crba
+#: C(q, q̇), (nv, nv), Pinocchio's (Ṁ − 2C skew-symmetric): ``coriolis(model, data, q, v)``.
+coriolis = pin.computeCoriolisMatrix
+#: G(q), (nv,): ``generalized_gravity(model, data, q)``.
+generalized_gravity = pin.computeGeneralizedGravity
+#: M(q) q̈ + C(q, q̇) q̇ + G(q), (nv,): ``rnea(model, data, q, v, a)``.
+rnea = pin.rnea
+#: M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q)), (nv,): ``aba(model, data, q, v, tau)``.
+aba = pin.aba
+
+
+def reference_torque(model: pin.Model, data: pin.Data, q, v, v_ref, a_ref) -> np.ndarray:
+    """M(q) q̈r + C(q, q̇) q̇r + G(q), (nv,) [N·m | N]: the Slotine–Li torque, unchecked.
+
+    The nominal term of the sliding controllers and what every Slotine–Li regressor must equal.
+    With q̇r = q̇ it is RNEA(q, q̇, q̈r), but for q̇r ≠ q̇ no single Pinocchio call gives it:
+    C(q, q̇) q̇r needs the Coriolis matrix. Three calls (CRBA, Coriolis matrix, gravity).
+
+    Args:
+        model, data: a Pinocchio model and its data (e.g. ``robot.model``, ``robot.data``).
+        q: configuration (nq,) [rad | m]; v: velocity q̇ (nv,) [rad/s | m/s];
+        v_ref: reference velocity q̇r (nv,); a_ref: reference acceleration q̈r (nv,) [rad/s² | m/s²].
+        All float64 and finite (not checked).
+    """
+    return (
+        pin.crba(model, data, q) @ a_ref
+        + pin.computeCoriolisMatrix(model, data, q, v) @ v_ref
+        + pin.computeGeneralizedGravity(model, data, q)
+    )
 
 
 def _q(robot: Robot, q) -> np.ndarray:
@@ -31,10 +82,7 @@ def mass_matrix(robot: Robot, q) -> np.ndarray:
         robot: the robot.
         q: configuration, shape (nq,) [rad | m].
     """
-    q = _q(robot, q)
-    m = pin.crba(robot.model, robot.data, q)
-    upper = np.triu(m)
-    return upper + np.triu(m, 1).T
+    return mass(robot.model, robot.data, _q(robot, q))
 
 
 def coriolis_matrix(robot: Robot, q, v) -> np.ndarray:
@@ -44,7 +92,7 @@ def coriolis_matrix(robot: Robot, q, v) -> np.ndarray:
         q: configuration (nq,) [rad | m]; v: velocity (nv,) [rad/s | m/s].
     """
     q, v = _q(robot, q), _v(robot, "v", v)
-    return pin.computeCoriolisMatrix(robot.model, robot.data, q, v).copy()
+    return coriolis(robot.model, robot.data, q, v)
 
 
 def gravity(robot: Robot, q) -> np.ndarray:
@@ -53,7 +101,7 @@ def gravity(robot: Robot, q) -> np.ndarray:
     Args:
         q: configuration (nq,) [rad | m].
     """
-    return pin.computeGeneralizedGravity(robot.model, robot.data, _q(robot, q)).copy()
+    return generalized_gravity(robot.model, robot.data, _q(robot, q))
 
 
 def inverse_dynamics(robot: Robot, q, v, a) -> np.ndarray:
@@ -63,7 +111,7 @@ def inverse_dynamics(robot: Robot, q, v, a) -> np.ndarray:
         q: configuration (nq,); v: velocity (nv,); a: acceleration (nv,) [rad/s² | m/s²].
     """
     q, v, a = _q(robot, q), _v(robot, "v", v), _v(robot, "a", a)
-    return pin.rnea(robot.model, robot.data, q, v, a).copy()
+    return rnea(robot.model, robot.data, q, v, a)
 
 
 def forward_dynamics(robot: Robot, q, v, tau) -> np.ndarray:
@@ -73,19 +121,19 @@ def forward_dynamics(robot: Robot, q, v, tau) -> np.ndarray:
         q: configuration (nq,); v: velocity (nv,); tau: joint torques (nv,) [N·m | N].
     """
     q, v, tau = _q(robot, q), _v(robot, "v", v), _v(robot, "tau", tau)
-    return pin.aba(robot.model, robot.data, q, v, tau).copy()
+    return aba(robot.model, robot.data, q, v, tau)
 
 
 def nonlinear_effects(robot: Robot, q, v) -> np.ndarray:
     """C(q, q̇) q̇ + G(q), (nv,) [N·m | N]."""
     q, v = _q(robot, q), _v(robot, "v", v)
-    return pin.nonLinearEffects(robot.model, robot.data, q, v).copy()
+    return pin.nonLinearEffects(robot.model, robot.data, q, v)
 
 
 def kinetic_energy(robot: Robot, q, v) -> float:
     """½ q̇ᵀ M(q) q̇ [J], rotor inertias included."""
     q, v = _q(robot, q), _v(robot, "v", v)
-    return float(0.5 * v @ mass_matrix(robot, q) @ v)
+    return float(0.5 * v @ mass(robot.model, robot.data, q) @ v)
 
 
 def potential_energy(robot: Robot, q) -> float:

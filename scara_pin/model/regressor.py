@@ -36,8 +36,9 @@ at q̇r = q̇ it reduces to RNEA's f = I a + V ×* I V. f_b is linear in π_b, a
 (polarisation of the quadratic v ×* I v), so :func:`slotine_li_regressor` needs only Pinocchio's
 kinematics, Jacobians and body regressor. ``method="linearity"`` builds each column instead
 from Pinocchio's own M, C and G of models whose inertias are set with
-``pin.Inertia.FromDynamicParameters`` (column k = f(π0 + e_k) − f(π0)); the tests show both
-equal M q̈r + C q̇r + G to 1e-10.
+``pin.Inertia.FromDynamicParameters`` (column k = f(π0 + e_k) − f(π0), with f
+:func:`~scara_pin.model.dynamics.reference_torque`); the tests show both equal
+M q̈r + C q̇r + G to 1e-10.
 
 For a fixed base with scalar joints (the SCARA, UR5) Pinocchio's C is the Christoffel-symbol
 C (:func:`christoffel_coriolis_matrix`, tested); with a free-flyer it is not (the base's
@@ -53,6 +54,7 @@ import pinocchio as pin
 
 from .._validation import as_vector
 from ..exceptions import InvalidInputError
+from .dynamics import reference_torque
 from .robot import Robot
 
 #: Names of Pinocchio's ten dynamic parameters of a body (toDynamicParameters order).
@@ -171,10 +173,7 @@ def _slotine_li_by_linearity(model, q, v, v_ref, a_ref) -> np.ndarray:
     reference = pin.Inertia.FromDynamicParameters(_REFERENCE_BODY)
 
     def evaluate() -> np.ndarray:
-        mass = pin.crba(work, data, q)
-        mass = np.triu(mass) + np.triu(mass, 1).T
-        coriolis = pin.computeCoriolisMatrix(work, data, q, v)
-        return mass @ a_ref + coriolis @ v_ref + pin.computeGeneralizedGravity(work, data, q)
+        return reference_torque(work, data, q, v, v_ref, a_ref)
 
     for b in _bodies(model):
         work.inertias[b] = reference

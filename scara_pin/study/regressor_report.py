@@ -17,8 +17,8 @@ import logging
 import unicodedata
 
 import numpy as np
-import pinocchio as pin
 
+from ..model import dynamics as dy
 from ..model import scara_regressor as sr
 from ..model.reduction import base_parameters, identify, random_sample
 from ..model.regressor import christoffel_coriolis_matrix, slotine_li_regressor, standard_parameters, torque_regressor
@@ -38,14 +38,6 @@ NOISE_SIGMAS = 5.0
 
 def _relative(err: np.ndarray, ref: np.ndarray) -> float:
     return float(np.abs(err).max() / max(float(np.abs(ref).max()), 1e-300))
-
-
-def _reference(robot: Robot, q, v, v_ref, a_ref) -> np.ndarray:
-    """M(q) q̈r + C(q, q̇) q̇r + G(q) from Pinocchio's CRBA, Coriolis matrix and gravity."""
-    m, d = robot.model, robot.data
-    mass = pin.crba(m, d, q)
-    mass = np.triu(mass) + np.triu(mass, 1).T
-    return mass @ a_ref + pin.computeCoriolisMatrix(m, d, q, v) @ v_ref + pin.computeGeneralizedGravity(m, d, q)
 
 
 def with_random_armature(robot: Robot, gen: np.random.Generator) -> Robot:
@@ -70,10 +62,10 @@ def printed_error(robot: Robot, *, samples: int = 200, seed: int = 7) -> dict:
     zero = np.zeros(4)
     for _ in range(samples):
         q, v, v_ref, a_ref = random_sample(robot, gen)
-        tau = _reference(robot, q, v, v_ref, a_ref)
+        tau = dy.reference_torque(robot.model, robot.data, q, v, v_ref, a_ref)
         err.append(eq15.regressor_as_printed(q, v, v_ref, a_ref) @ th - tau)
         ref.append(tau)
-        tau_m = _reference(robot, q, zero, zero, a_ref) - pin.computeGeneralizedGravity(robot.model, robot.data, q)
+        tau_m = dy.mass(robot.model, robot.data, q) @ a_ref
         err_m.append(eq15.regressor_as_printed(q, zero, zero, a_ref) @ th - tau_m)
         ref_m.append(tau_m)
     err, ref, err_m, ref_m = map(np.array, (err, ref, err_m, ref_m))
@@ -104,7 +96,7 @@ def identification(robot: Robot, *, samples: int = 500, seed: int = 11, noise_fr
     for _ in range(samples):
         q, v, _, a = random_sample(robot, gen)
         ys.append(sr.regressor(q, v, v, a))
-        taus.append(pin.rnea(robot.model, robot.data, q, v, a).copy())
+        taus.append(dy.rnea(robot.model, robot.data, q, v, a))
     y, tau = np.array(ys), np.array(taus)
     th = sr.theta(robot.parameters)
     noiseless = identify(y, tau)
@@ -151,12 +143,12 @@ def _identity_checks(name: str, robot: Robot, gen: np.random.Generator, samples:
     rnea_err = sl_err = torsion = christoffel = 0.0
     for _ in range(samples):
         q, v, v_ref, a_ref = random_sample(arm, gen)
-        tau = pin.rnea(arm.model, arm.data, q, v, a_ref)
+        tau = dy.rnea(arm.model, arm.data, q, v, a_ref)
         rnea_err = max(rnea_err, _relative(torque_regressor(arm, q, v, a_ref) @ pi - tau, tau))
-        ref = _reference(arm, q, v, v_ref, a_ref)
+        ref = dy.reference_torque(arm.model, arm.data, q, v, v_ref, a_ref)
         sl_err = max(sl_err, _relative(slotine_li_regressor(arm, q, v, v_ref, a_ref) @ pi - ref, ref))
-        c_v = pin.computeCoriolisMatrix(arm.model, arm.data, q, v).copy()
-        c_w = pin.computeCoriolisMatrix(arm.model, arm.data, q, v_ref).copy()
+        c_v = dy.coriolis(arm.model, arm.data, q, v)
+        c_w = dy.coriolis(arm.model, arm.data, q, v_ref)
         torsion = max(torsion, _relative(c_v @ v_ref - c_w @ v, c_v @ v_ref))
         if arm.nq == arm.nv:
             christoffel = max(christoffel, _relative(christoffel_coriolis_matrix(arm, q, v) - c_v, c_v))
@@ -239,7 +231,7 @@ def regressor_report(*, samples: int = 20, seed: int = 2007, example_robots: boo
         q, v, v_ref, a_ref = random_sample(scara, gen)
         y = sr.regressor(q, v, v_ref, a_ref)
         col_err = max(col_err, _relative(y - in_closed.regressor(slotine_li_regressor(scara, q, v, v_ref, a_ref)), y))
-        ref = _reference(scara, q, v, v_ref, a_ref)
+        ref = dy.reference_torque(scara.model, scara.data, q, v, v_ref, a_ref)
         ident_err = max(ident_err, _relative(y @ sr.theta(scara.parameters) - ref, ref))
     checks.append(_check("sr.regressor = Pinocchio base regressor, column by column", "scara", col_err, 1e-10))
     checks.append(_check("sr.regressor θ = M q̈r + C q̇r + G", "scara", ident_err, IDENTITY_RTOL))
