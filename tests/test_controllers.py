@@ -9,8 +9,9 @@ from numerics import derivative, random_state, rng
 import scara_pin as sp
 from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.controller import ReferencePoint
-from scara_pin.control.terminal_sliding import PAPER_P, TerminalSlidingController, terminal_power
+from scara_pin.control.terminal_sliding import PAPER_K, PAPER_P, TerminalSlidingController, terminal_power
 from scara_pin.exceptions import GainError
+from scara_pin.model import scara_regressor as sr
 
 
 def _ref(q, v=None, a=None):
@@ -143,3 +144,44 @@ def test_pure_law_is_singular_at_zero(scara):
     # ... is infinite at q̃ = 0 with q̃̇ ≠ 0, and zero on the manifold q̃ ≡ 0
     assert np.isinf(a_r(0.0)[0])
     np.testing.assert_array_equal(a_r(0.0)[1:], 0.0)
+
+
+def test_controllers_take_the_nominal_robot(scara):
+    """Constructor argument and attribute ``robot`` (there is no ``model=`` keyword)."""
+    for cls in (ComputedTorqueController, TerminalSlidingController):
+        ctrl = cls(robot=scara, **({} if cls is ComputedTorqueController else {"rho": 0.0}))
+        assert ctrl.robot is scara and not hasattr(ctrl, "model")
+        with pytest.raises(TypeError):
+            cls(model=scara)
+
+
+@pytest.mark.parametrize("k", [PAPER_K, [[100.0, 10.0, 0, 0], [10.0, 50.0, 0, 0], [0, 0, 20.0, 0], [0, 0, 0, 100.0]]])
+def test_tsm_step_is_eqs_11_and_12(scara, k):
+    """The fast step (floats joint by joint, the regressor's unchecked form, Y at the corrected θ)
+    equals Eqs. (11)–(12) written out with numpy, for a diagonal and a full K, and a plain
+    regressor callable (no ``unchecked``) gives the same torque."""
+    theta0 = sr.theta(scara.parameters)
+    fast = TerminalSlidingController(scara, k=k, rho=0.045, regressor=sr.regressor, theta0=theta0)
+    plain = TerminalSlidingController(scara, k=k, rho=0.045, regressor=lambda *a: sr.regressor(*a), theta0=theta0)
+    gen = rng(33)
+    for _ in range(10):
+        q, v, a = random_state(scara, gen)
+        ref = ReferencePoint(q=q + 0.01 * gen.standard_normal(4), v=v + 0.1 * gen.standard_normal(4), a=a)
+        s, v_r, a_r = fast.references(q, v, ref)
+        y = sr.regressor(q, v, v_r, a_r)
+        yts = y.T @ s
+        expected = y @ theta0 - 0.045 * y @ yts / np.linalg.norm(yts) - fast.k @ (np.sign(s) * np.abs(s) ** fast.r)
+        tau = fast.compute(0.0, q, v, ref)
+        np.testing.assert_allclose(tau, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+        np.testing.assert_array_equal(fast.sliding_variable, s)
+        np.testing.assert_array_equal(plain.compute(0.0, q, v, ref), tau)
+
+
+def test_scara_regressor_unchecked_form_is_the_checked_one(scara):
+    gen = rng(34)
+    for _ in range(5):
+        q, v, a = random_state(scara, gen)
+        w = gen.standard_normal(4)
+        np.testing.assert_array_equal(
+            sr.regressor.unchecked(q.tolist(), v.tolist(), w.tolist(), a.tolist()), sr.regressor(q, v, w, a)
+        )

@@ -4,7 +4,13 @@
 
 with M̂, Ĉ, Ĝ from the controller's own nominal robot (evaluated in one RNEA call:
 RNEA(q, q̇, a) = M a + C q̇ + G exactly). The paper's Figure 2 draws an integral gain K_i but
-gives no value; the default K_i = 0 (documented in docs/controllers.md).
+gives no value; the default K_i = 0 (documented in docs/controllers.md). With K_i = 0 the
+integral is neither accumulated nor added (adding K_i ∫ = 0 would change no bit but the sign of
+a zero).
+
+:meth:`ComputedTorqueController.compute` is the simulator's hot path: it does not re-validate
+its inputs (the :class:`~scara_pin.control.controller.Controller` contract) and costs about
+4× one ``pin.rnea`` call.
 """
 
 from __future__ import annotations
@@ -12,7 +18,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector, positive_scalar
+from .._validation import positive_scalar
+from ..model.dynamics import rnea
 from ..model.robot import Robot
 from .controller import ReferencePoint, diagonal_gain
 
@@ -25,35 +32,42 @@ class ComputedTorqueController:
     """Computed torque control on a nominal model.
 
     Args:
-        model: the controller's nominal Robot (never the plant).
+        robot: the controller's nominal Robot (never the plant).
         kp: proportional gain K_p, scalar, (nv,) or (nv, nv), positive definite [1/s²].
         kv: derivative gain K_v, positive definite [1/s].
         ki: integral gain K_i, positive semi-definite [1/s³]; default 0.
         dt: sampling period used by the integrator [s]; only needed when ki ≠ 0.
+
+    Attributes:
+        robot: the nominal robot; ``kp``, ``kv``, ``ki``: the gains as (nv, nv) matrices.
     """
 
-    def __init__(self, model: Robot, kp=PAPER_KP, kv=PAPER_KV, ki=0.0, dt: float = 1e-3) -> None:
-        n = model.nv
+    def __init__(self, robot: Robot, kp=PAPER_KP, kv=PAPER_KV, ki=0.0, dt: float = 1e-3) -> None:
+        n = robot.nv
         self.name = "CTC"
-        self.model = model
+        self.robot = robot
         self.kp = diagonal_gain("kp", kp, n)
         self.kv = diagonal_gain("kv", kv, n)
         self.ki = diagonal_gain("ki", ki, n, allow_zero=True)
         self.dt = positive_scalar("dt", dt)
         self._integral = np.zeros(n)
+        self._integrates = bool(np.any(self.ki != 0))
         self.sliding_variable = None
 
     def reset(self) -> None:
         """Zero the integral of the error."""
-        self._integral = np.zeros(self.model.nv)
+        self._integral = np.zeros(self.robot.nv)
 
     def compute(self, t: float, q, v, reference: ReferencePoint) -> np.ndarray:
-        """τ [N·m | N] for measured q [rad | m], q̇ [rad/s | m/s] and the reference."""
-        m = self.model.model
-        q = as_vector("q", q, m.nq)
-        v = as_vector("v", v, m.nv)
-        e = pin.difference(m, q, reference.q)  # q_d − q (on the configuration manifold)
-        ed = reference.v - v
-        self._integral = self._integral + e * self.dt
-        a_cmd = reference.a + self.kv @ ed + self.kp @ e + self.ki @ self._integral
-        return pin.rnea(m, self.model.data, q, v, a_cmd).copy()
+        """τ [N·m | N] for measured q [rad | m], q̇ [rad/s | m/s] and the reference.
+
+        The hot path: q (nq,), v (nv,) and the reference's arrays must be finite float64
+        arrays (the simulator checks them once).
+        """
+        model = self.robot.model
+        e = pin.difference(model, q, reference.q)  # q_d − q (on the configuration manifold)
+        a_cmd = reference.a + self.kv.dot(reference.v - v) + self.kp.dot(e)
+        if self._integrates:
+            self._integral = self._integral + e * self.dt
+            a_cmd = a_cmd + self.ki.dot(self._integral)
+        return rnea(model, self.robot.data, q, v, a_cmd)

@@ -5,9 +5,17 @@ measured state and the reference into joint torques:
 
     tau = controller.compute(t, q, v, reference)
 
-It sees only its own nominal :class:`~scara_pin.model.robot.Robot` and the measurement, never the
-plant. Controllers that have a sliding variable expose the last one as ``sliding_variable``
-(shape (nv,)); the simulator records it.
+It sees only its own nominal :class:`~scara_pin.model.robot.Robot` (its ``robot`` attribute)
+and the measurement, never the plant. Controllers that have a sliding variable expose the last
+one as ``sliding_variable`` (shape (nv,)); the simulator records it.
+
+The contract of ``compute``: it runs every tick, so it does not validate. q is a finite float64
+array of shape (nq,), q̇ one of shape (nv,), and the reference a :class:`ReferencePoint` of
+finite float64 arrays (nq,), (nv,), (nv,); :func:`~scara_pin.sim.simulate.simulate` checks
+the initial state and the reference once and the plant's state with one finite sum a tick
+(the check at the boundary, then a tight core: the house style). Gains and options are
+validated once, in the constructor. To call ``compute`` on untrusted values, pass them through
+:func:`scara_pin._validation.as_vector` first (that is what the public dynamics do).
 """
 
 from __future__ import annotations
@@ -21,7 +29,7 @@ from .._validation import as_array, as_vector
 from ..exceptions import GainError, InvalidInputError
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, slots=True)
 class ReferencePoint:
     """Desired joint motion at one instant.
 

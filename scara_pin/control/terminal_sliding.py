@@ -38,17 +38,31 @@ simulator stops with an error saying when and which joint.
 
 The robust term is discontinuous at Yᵀs = 0; ``boundary_layer`` > 0 replaces Yᵀs/‖Yᵀs‖ by
 Yᵀs / max(‖Yᵀs‖, boundary_layer) (default 0: the paper's law).
+
+Cost of a step
+--------------
+:meth:`TerminalSlidingController.compute` is the simulator's 1 kHz hot path: with the
+closed-form regressor and ρ > 0 it costs about 10× one ``pin.rnea`` call
+(``benchmarks/bench_core.py``). It does not re-validate its inputs (the contract of
+:class:`~scara_pin.control.controller.Controller`); the joint-wise part of the law (the errors,
+φ, φ', q̇r, q̈r, s and s^r) runs on Python floats, which for a handful of joints is several
+times cheaper than a dozen numpy calls on 4-vectors. A regressor that exposes an ``unchecked``
+attribute (as :func:`scara_pin.model.scara_regressor.regressor` does) is called through it.
+The powers are libm's ``pow`` (Python's ``**``); numpy's SIMD ``power``, which the law used
+before, can differ from it in the last bit, so runs agree with earlier versions to round-off,
+not bit for bit (the README's reproduction table is unchanged).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector
 from ..exceptions import GainError
+from ..model.dynamics import reference_torque
 from ..model.robot import Robot
 from .controller import ReferencePoint, diagonal_gain, exponent, nonnegative
 
@@ -65,28 +79,45 @@ DEFAULT_EPSILON = 1e-4
 RegressorFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
+def _power(p: float, epsilon: float) -> Callable[[float], tuple[float, float]]:
+    """x ↦ (φ(x), φ'(x)) for one error (module docstring), the band's coefficients computed once.
+
+    A closure on floats: the controller calls it once per joint and tick.
+    """
+    a = (2.0 - p) * epsilon ** (p - 1.0) if epsilon > 0 else 0.0
+    b = (p - 1.0) * epsilon ** (p - 2.0) if epsilon > 0 else 0.0
+    pm1 = p - 1.0
+
+    def phi(x: float) -> tuple[float, float]:
+        if p == 1.0:
+            return x, 1.0
+        ax = abs(x)
+        if ax < epsilon:
+            return a * x + b * x * ax, a + 2.0 * b * ax
+        if ax == 0.0:  # ε = 0: φ(0) = 0, φ'(0) = ∞
+            return 0.0, math.inf
+        power = ax**p
+        return (power if x > 0 else -power), p * ax**pm1
+
+    return phi
+
+
 def terminal_power(x: np.ndarray, p: float, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
     """(φ(x), φ'(x)) element-wise: sign(x)|x|^p outside |x| < ε, the C¹ polynomial inside.
 
     Args:
         x: errors, any shape [rad | m].
         p: exponent in (1/2, 1].
-        epsilon: half-width of the band ≥ 0 [rad | m]; 0 gives the pure power.
+        epsilon: half-width of the band ≥ 0 [rad | m]; 0 gives the pure power (φ'(0) = ∞).
+
+    Returns:
+        (φ, φ'), each of x's shape.
     """
-    ax = np.abs(x)
-    if p == 1.0:
-        return np.asarray(x, dtype=float).copy(), np.ones_like(ax)
-    with np.errstate(divide="ignore"):
-        phi = np.sign(x) * ax**p
-        dphi = p * ax ** (p - 1.0)
-    if epsilon > 0:
-        inside = ax < epsilon
-        if np.any(inside):
-            a = (2.0 - p) * epsilon ** (p - 1.0)
-            b = (p - 1.0) * epsilon ** (p - 2.0)
-            xi = x[inside]
-            phi[inside] = a * xi + b * xi * np.abs(xi)
-            dphi[inside] = a + 2.0 * b * np.abs(xi)
+    arr = np.asarray(x, dtype=float)
+    power = _power(p, epsilon)
+    pairs = [power(xi) for xi in arr.ravel().tolist()]
+    phi = np.array([pair[0] for pair in pairs]).reshape(arr.shape)
+    dphi = np.array([pair[1] for pair in pairs]).reshape(arr.shape)
     return phi, dphi
 
 
@@ -94,7 +125,7 @@ class TerminalSlidingController:
     """Terminal sliding control on a nominal model.
 
     Args:
-        model: the controller's nominal Robot (never the plant).
+        robot: the controller's nominal Robot (never the plant).
         k: K, positive definite (scalar, (nv,) or (nv, nv)) [N·m/(rad/s)^r].
         lam: Λ, positive definite [1/s · rad^(1−p)].
         rho: ρ ≥ 0, the bound on ‖θ0 − θ‖ [units of θ].
@@ -102,7 +133,10 @@ class TerminalSlidingController:
         r: exponent of the reaching term, 0 < r ≤ 1.
         regressor: Y(q, q̇, q̇r, q̈r) → (nv, m), the base-parameter Slotine–Li regressor; needed
             when ρ > 0. With ``theta0`` it also gives the nominal term Y θ0; without it the
-            nominal term comes from Pinocchio (M̂ q̈r + Ĉ q̇r + Ĝ).
+            nominal term comes from Pinocchio (M̂ q̈r + Ĉ q̇r + Ĝ,
+            :func:`~scara_pin.model.dynamics.reference_torque`). It is called with float64
+            (nv,) arrays; if it has an ``unchecked`` attribute, that is called instead, with
+            the same four arguments as lists of floats (no checks, no conversions).
         theta0: nominal base parameters θ0, shape (m,), in the regressor's column order.
         epsilon: the singularity band of q̈r (module docstring) [rad | m].
         boundary_layer: smoothing of the robust term, ≥ 0 [units of Yᵀs].
@@ -111,11 +145,14 @@ class TerminalSlidingController:
             its future work); default 0, the paper's surface.
         k_linear: K_l, positive semi-definite [N·m·s/rad]: the linear reaching term
             −K_l s − K s^r of the fast terminal reaching law; default 0.
+
+    Attributes:
+        robot: the nominal robot; ``sliding_variable``: the last s, (nv,).
     """
 
     def __init__(
         self,
-        model: Robot,
+        robot: Robot,
         k=PAPER_K,
         lam=PAPER_LAMBDA,
         rho: float = PAPER_RHO,
@@ -129,7 +166,7 @@ class TerminalSlidingController:
         alpha=0.0,
         k_linear=0.0,
     ) -> None:
-        n = model.nv
+        n = robot.nv
         self.alpha = diagonal_gain("alpha", alpha, n, allow_zero=True)
         self.k_linear = diagonal_gain("k_linear", k_linear, n, allow_zero=True)
         if not np.allclose(self.alpha, np.diag(np.diag(self.alpha))):
@@ -137,7 +174,7 @@ class TerminalSlidingController:
         self.alpha_diag = np.diag(self.alpha).copy()
         fast = bool(np.any(self.alpha_diag > 0) or np.any(self.k_linear != 0))
         self.name = ("GFTSM" if fast else "TSM") if p < 1 or r < 1 else "SMC"
-        self.model = model
+        self.robot = robot
         self.k = diagonal_gain("k", k, n)
         self.lam = diagonal_gain("lam", lam, n)
         if not np.allclose(self.lam, np.diag(np.diag(self.lam))):
@@ -155,47 +192,75 @@ class TerminalSlidingController:
         self.regressor = regressor
         self.theta0 = None if theta0 is None else np.asarray(theta0, dtype=float).copy()
         self.sliding_variable = np.zeros(n)
+        # per-tick constants: the joint-wise gains as floats, the band's coefficients
+        self._power = _power(self.p, self.epsilon)
+        diagonal = bool(np.array_equal(self.k, np.diag(np.diag(self.k))))
+        k_fold = np.diag(self.k).tolist() if diagonal else [1.0] * n
+        self._k_full = None if diagonal else self.k  # K s^r = diag(K) ∘ s^r folded into the loop
+        self._joints = tuple(zip(self.alpha_diag.tolist(), self.lam_diag.tolist(), k_fold))
+        # the regressor's unchecked form takes lists of floats (what _law computes); a plain
+        # callable gets float64 arrays
+        self._y_lists = getattr(regressor, "unchecked", None)
+        self._linear = bool(np.any(self.k_linear != 0))
 
     def reset(self) -> None:
         """Forget the last sliding variable."""
-        self.sliding_variable = np.zeros(self.model.nv)
+        self.sliding_variable = np.zeros(self.robot.nv)
 
     def references(self, q, v, reference: ReferencePoint) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(s, q̇r, q̈r) for the measured state and the reference (module docstring)."""
-        m = self.model.model
-        e = pin.difference(m, reference.q, q)  # q̃ = q − q_d
-        ed = v - reference.v
-        phi, dphi = terminal_power(e, self.p, self.epsilon)
-        v_r = reference.v - self.alpha_diag * e - self.lam_diag * phi
-        with np.errstate(invalid="ignore"):
-            term = dphi * ed  # ε = 0 at q̃_i = 0: inf·0 on the manifold q̃_i ≡ 0 means 0, inf·ẽ ≠ 0 stays inf
-        term[(e == 0) & (ed == 0)] = 0.0
-        a_r = reference.a - self.alpha_diag * ed - self.lam_diag * term
-        return v - v_r, v_r, a_r
+        """(s, q̇r, q̈r), each (nv,), for the measured state and the reference (module docstring).
+
+        Same contract as :meth:`compute`: float64 arrays of the right shapes, not re-checked.
+        """
+        s, v_r, a_r, _, _ = self._law(q, v, reference)
+        return np.array(s), np.array(v_r), np.array(a_r)
+
+    def _law(self, q, v, reference: ReferencePoint) -> tuple[list[float], ...]:
+        """s, q̇r, q̈r, the reaching term K s^r (its diagonal part) and q̇, as lists of floats,
+        joint by joint."""
+        e = pin.difference(self.robot.model, reference.q, q).tolist()  # q̃ = q − q_d
+        v = v.tolist()
+        power, r = self._power, self.r
+        s_out, vr_out, ar_out, reach = [], [], [], []
+        for ei, vi, rv, ra, (al, lam, k) in zip(e, v, reference.v.tolist(), reference.a.tolist(), self._joints):
+            ed = vi - rv
+            phi, dphi = power(ei)
+            v_r = rv - al * ei - lam * phi
+            # ε = 0 at q̃_i = 0: inf·0 on the manifold q̃_i ≡ 0 means 0, inf·q̃̇_i ≠ 0 stays inf
+            term = 0.0 if ei == 0 and ed == 0 else dphi * ed
+            si = vi - v_r
+            s_out.append(si)
+            vr_out.append(v_r)
+            ar_out.append(ra - al * ed - lam * term)
+            reach.append(k * (si**r if si > 0 else -((-si) ** r)) if si != 0 else 0.0)  # k_i sign(s_i)|s_i|^r
+        return s_out, vr_out, ar_out, reach, v
 
     def compute(self, t: float, q, v, reference: ReferencePoint) -> np.ndarray:
-        """τ [N·m | N] for measured q [rad | m], q̇ [rad/s | m/s] and the reference."""
-        m = self.model.model
-        q = as_vector("q", q, m.nq)
-        v = as_vector("v", v, m.nv)
-        s, v_r, a_r = self.references(q, v, reference)
-        self.sliding_variable = s
-        if self.regressor is not None:
-            y = self.regressor(q, v, v_r, a_r)
-            nominal = y @ self.theta0
+        """τ [N·m | N] for measured q [rad | m], q̇ [rad/s | m/s] and the reference.
+
+        The hot path: q (nq,), v (nv,) and the reference's arrays must be finite float64
+        arrays (the simulator checks them once; see
+        :class:`~scara_pin.control.controller.Controller`).
+        """
+        s, v_r, a_r, reach, v_list = self._law(q, v, reference)
+        self.sliding_variable = s = np.array(s)
+        reach = np.array(reach) if self._k_full is None else self._k_full.dot(reach)  # K s^r
+        if self.regressor is None:
+            tau = reference_torque(self.robot.model, self.robot.data, q, v, np.array(v_r), np.array(a_r)) - reach
         else:
-            y = None
-            data = self.model.data
-            mass = pin.crba(m, data, q)
-            mass = np.triu(mass) + np.triu(mass, 1).T
-            nominal = (
-                mass @ a_r + pin.computeCoriolisMatrix(m, data, q, v) @ v_r + pin.computeGeneralizedGravity(m, data, q)
-            )
-        tau = nominal - self.k @ (np.sign(s) * np.abs(s) ** self.r) - self.k_linear @ s
-        if y is not None and self.rho > 0:
-            yts = y.T @ s
-            norm = float(np.linalg.norm(yts))
-            denom = max(norm, self.boundary_layer)
-            if denom > 0:
-                tau = tau - self.rho * (y @ yts) / denom
+            if self._y_lists is not None:
+                y = self._y_lists(q.tolist(), v_list, v_r, a_r)
+            else:
+                y = self.regressor(q, v, np.array(v_r), np.array(a_r))
+            # Y θ0 + w with w = −ρ Y Yᵀs/‖Yᵀs‖ (Eq. 12) is Y evaluated at the corrected
+            # parameters θ0 − ρ Yᵀs/‖Yᵀs‖: one product with Y instead of two
+            theta = self.theta0
+            if self.rho > 0:
+                yts = s.dot(y)  # Yᵀs; ndarray.dot is half the cost of @ on these sizes
+                denom = max(math.sqrt(yts.dot(yts)), self.boundary_layer)
+                if denom > 0:
+                    theta = theta - (self.rho / denom) * yts
+            tau = y.dot(theta) - reach
+        if self._linear:
+            tau = tau - self.k_linear.dot(s)
         return tau

@@ -61,8 +61,8 @@ def reference_torque(model: pin.Model, data: pin.Data, q, v, v_ref, a_ref) -> np
         All float64 and finite (not checked).
     """
     return (
-        pin.crba(model, data, q) @ a_ref
-        + pin.computeCoriolisMatrix(model, data, q, v) @ v_ref
+        pin.crba(model, data, q).dot(a_ref)
+        + pin.computeCoriolisMatrix(model, data, q, v).dot(v_ref)
         + pin.computeGeneralizedGravity(model, data, q)
     )
 

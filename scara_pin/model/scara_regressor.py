@@ -31,24 +31,6 @@ COLUMNS: tuple[str, ...] = ("ZZ1R", "ZZ2R", "ZZ3R", "MX2R", "MX3R", "MY2R", "MY3
 assert set(COLUMNS) == set(BASE_PARAMETER_NAMES)
 
 
-def _state(q, v, v_ref, a_ref) -> tuple[list[float], ...]:
-    """The four (4,) vectors as lists, validated by :func:`as_vector` (which names the argument).
-
-    Fast path for the controller's 1 kHz loop: four float64 arrays of shape (4,) whose 16
-    entries have a finite sum are finite and need no conversion; anything else (lists, wrong
-    shapes, NaN, inf, or a sum that overflows) goes through :func:`as_vector`.
-    """
-    args = (q, v, v_ref, a_ref)
-    if all(type(x) is np.ndarray and x.shape == (4,) and x.dtype == np.float64 for x in args):
-        out = tuple(x.tolist() for x in args)
-        if math.isfinite(sum(out[0]) + sum(out[1]) + sum(out[2]) + sum(out[3])):
-            return out
-    return tuple(as_vector(n, x, 4).tolist() for n, x in zip(_STATE_NAMES, args))
-
-
-_STATE_NAMES = ("q", "v", "v_ref", "a_ref")
-
-
 def regressor(q, v, v_ref, a_ref) -> np.ndarray:
     """The SCARA's Slotine–Li regressor in base parameters, shape (4, 11), :data:`COLUMNS`.
 
@@ -78,7 +60,24 @@ def regressor(q, v, v_ref, a_ref) -> np.ndarray:
     Raises:
         ShapeError, NonFiniteError: an argument is not a finite (4,) vector (named).
     """
-    (_, q2, q3, _), (w1, w2, w3, _), (r1, r2, r3, _), (a1, a2, a3, a4) = _state(q, v, v_ref, a_ref)
+    return _regressor(*_state(q, v, v_ref, a_ref))
+
+
+def _state(q, v, v_ref, a_ref) -> tuple[list[float], ...]:
+    """The four (4,) vectors checked by :func:`as_vector` (which names the argument; its fast
+    path makes this cheap for float64 arrays), as lists of floats."""
+    return (
+        as_vector("q", q, 4).tolist(),
+        as_vector("v", v, 4).tolist(),
+        as_vector("v_ref", v_ref, 4).tolist(),
+        as_vector("a_ref", a_ref, 4).tolist(),
+    )
+
+
+def _regressor(q: list[float], v: list[float], v_ref: list[float], a_ref: list[float]) -> np.ndarray:
+    """:func:`regressor` without the checks or conversions: four lists of four finite floats
+    (the sliding controller's hot path, through ``regressor.unchecked``)."""
+    (_, q2, q3, _), (w1, w2, w3, _), (r1, r2, r3, _), (a1, a2, a3, a4) = q, v, v_ref, a_ref
     c2, s2, c3, s3 = math.cos(q2), math.sin(q2), math.cos(q3), math.sin(q3)
     c23, s23 = math.cos(q2 + q3), math.sin(q2 + q3)
     w12, r12, a12 = w1 + w2, r1 + r2, a1 + a2
@@ -102,7 +101,11 @@ def regressor(q, v, v_ref, a_ref) -> np.ndarray:
         0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, a4, a4 + GRAVITY,
     ]
     # fmt: on
-    return np.array(y).reshape(4, 11)
+    return np.fromiter(y, float, 44).reshape(4, 11)
+
+
+#: The unchecked core, for callers that validated once (see :class:`TerminalSlidingController`).
+regressor.unchecked = _regressor
 
 
 def _theta(base: Mapping[str, float], names: tuple[str, ...]) -> np.ndarray:
