@@ -51,10 +51,16 @@ def as_array(name: str, value: Any, shape: tuple[int | None, ...]) -> np.ndarray
 
 def as_vector(name: str, value: Any, size: int) -> np.ndarray:
     """A finite vector of length ``size`` (see :func:`as_array`, including its fast path)."""
-    if type(value) is np.ndarray and value.dtype == _FLOAT and value.shape == (size,):
-        if math.isfinite(_sum(value)):
-            return value
+    if is_vector(value, size):
+        return value
     return as_array(name, value, (size,))
+
+
+def is_vector(value: Any, size: int) -> bool:
+    """Whether ``value`` is already a finite float64 ndarray of shape (size,): the fast path of
+    :func:`as_vector` as a predicate, for hot loops that name the argument only on failure.
+    False may mean "not sure" (a sum that overflows); then call :func:`as_vector`."""
+    return type(value) is np.ndarray and value.dtype == _FLOAT and value.shape == (size,) and math.isfinite(_sum(value))
 
 
 def is_finite_vector(value: np.ndarray) -> bool:

@@ -13,7 +13,7 @@ from scara_pin.control.terminal_sliding import PAPER_LAMBDA, PAPER_P, TerminalSl
 from scara_pin.exceptions import NonFiniteError
 from scara_pin.model import TABLE1, kinetic_energy, potential_energy
 from scara_pin.sim.disturbances import MeasurementNoise, PositionKick
-from scara_pin.sim.simulate import simulate
+from scara_pin.sim.simulate import TorqueLimit, simulate
 
 Q_MID = np.array([0.2, 1.5, 1.5, 0.0])  # elbow at ~86°, well inside the limits
 # At q3 ≈ −0.46 rad the coupling of links 2 and 3 is strongest (MX3R cos q3 − MY3R sin q3 is
@@ -184,7 +184,12 @@ def test_position_kick_and_torque_limit(scara):
     assert np.abs(res.joint_error[-1]).max() < 1e-6
     small = PositionKick(time=0.3, joint=0, delta=2e-3)
     res = simulate(
-        scara.copy(), ComputedTorqueController(scara), hold(Q_MID), duration=0.6, kicks=[small], torque_limit="model"
+        scara.copy(),
+        ComputedTorqueController(scara),
+        hold(Q_MID),
+        duration=0.6,
+        kicks=[small],
+        torque_limit=TorqueLimit.MODEL,
     )
     assert np.all(np.abs(res.tau) <= scara.model.effortLimit + 1e-12)
     assert np.abs(res.tau[:, 0]).max() == pytest.approx(scara.model.effortLimit[0])
@@ -206,7 +211,10 @@ def test_torque_disturbance_enters_as_in_eq1(scara):
         (dict(substeps=0), r"^substeps: expected an integer ≥ 1"),
         (dict(q0=np.zeros(3)), r"^q0: expected an array of shape \(4,\)"),
         (dict(v0=[0, 0, np.nan, 0]), r"^v0: expected finite entries"),
-        (dict(torque_limit="urdf"), r"^torque_limit: expected None, 'model'"),
+        (
+            dict(torque_limit="model"),
+            r"^torque_limit: expected None, TorqueLimit.MODEL or an \(nv,\) array.*strings are not accepted",
+        ),
         (dict(kicks=[PositionKick(time=0.1, joint=4, delta=0.1)]), r"^kicks: expected a joint index in \[0, 4\)"),
         (dict(max_error=-1.0), r"^max_error: expected positive bounds"),
     ],

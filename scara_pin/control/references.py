@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_array, as_vector, positive_scalar
+from .._validation import as_array, as_vector, is_vector, positive_scalar
 from ..exceptions import InvalidInputError
 from ..model.inverse_kinematics import ScaraKinematics, _check_not_singular
 from ..model.kinematics import Elbow, _elbow_sign, _task_jacobian_derivatives, _task_jacobians
@@ -191,7 +191,12 @@ class TabulatedReference:
 
 
 def as_reference_point(value, nq: int, nv: int, t: float) -> ReferencePoint:
-    """What ``reference(t)`` returned, checked: a ReferencePoint of shapes (nq,), (nv,), (nv,)."""
+    """What ``reference(t)`` returned, checked: a ReferencePoint of finite float64 arrays of
+    shapes (nq,), (nv,), (nv,).
+
+    Called by the simulator every tick: a ReferencePoint (or tuple) of float64 arrays of the
+    right shapes costs three finite sums; the argument names are only built for an error.
+    """
     if isinstance(value, ReferencePoint):
         ref = value
     else:
@@ -202,10 +207,13 @@ def as_reference_point(value, nq: int, nv: int, t: float) -> ReferencePoint:
                 "reference", value, "a ReferencePoint or a (q_d, v_d, a_d) tuple from reference(t)"
             ) from None
         ref = ReferencePoint(q=np.asarray(q, float), v=np.asarray(v, float), a=np.asarray(a, float))
-    as_vector(f"reference({t:g}).q", ref.q, nq)
-    as_vector(f"reference({t:g}).v", ref.v, nv)
-    as_vector(f"reference({t:g}).a", ref.a, nv)
-    return ref
+    if is_vector(ref.q, nq) and is_vector(ref.v, nv) and is_vector(ref.a, nv):
+        return ref
+    return ReferencePoint(
+        q=as_vector(f"reference({t:g}).q", ref.q, nq),
+        v=as_vector(f"reference({t:g}).v", ref.v, nv),
+        a=as_vector(f"reference({t:g}).a", ref.a, nv),
+    )
 
 
 def reference_function(reference) -> Callable[[float], object]:

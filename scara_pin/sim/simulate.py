@@ -14,20 +14,35 @@ number of substeps is chosen by measurement (docs/controllers.md, ``benchmarks/b
 Divergence stops the run: a non-finite state or torque, or a joint error |q − q_d| beyond
 ``max_error``, raises :class:`~scara_pin.exceptions.SimulationDivergedError` with the time and
 the joint.
+
+Cost
+----
+Arguments are validated once, on entry; the loop then runs on the fast core: Pinocchio's ABA
+(:mod:`scara_pin.model.dynamics`), RK4 on the stacked state x = (q, q̇) (for nq = nv, where
+``pin.integrate`` is plain addition, one numpy operation per RK4 stage instead of two; the same
+operations element by element, so the same bits), and per-tick checks that cost one finite sum
+or a loop over a few floats; the joint at fault is looked for only after a check failed. A
+:class:`~scara_pin.control.references.TabulatedReference` on the simulator's grid is validated
+once and read by index; any other reference is called every tick and its output checked with
+three finite sums. The controller's ``compute`` gets float64 arrays it need not re-check (the
+:class:`~scara_pin.control.controller.Controller` contract). ``benchmarks/bench_core.py``
+measures a tick against the Pinocchio calls it cannot avoid (1 RNEA + 4·substeps ABA).
 """
 
 from __future__ import annotations
 
+import enum
 import logging
 from collections.abc import Callable, Sequence
 
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector, positive_scalar
-from ..control.controller import Controller
-from ..control.references import as_reference_point, reference_function
+from .._validation import as_array, as_vector, is_finite_vector, positive_scalar
+from ..control.controller import Controller, ReferencePoint
+from ..control.references import TabulatedReference, as_reference_point, reference_function
 from ..exceptions import InvalidInputError, SimulationDivergedError
+from ..model.dynamics import aba
 from ..model.robot import Robot
 from .disturbances import MeasurementNoise, PositionKick
 from .results import SimulationResult
@@ -36,6 +51,13 @@ log = logging.getLogger(__name__)
 
 #: Plant RK4 steps per controller period (chosen by measurement, see docs/controllers.md).
 DEFAULT_SUBSTEPS = 2
+
+
+class TorqueLimit(enum.Enum):
+    """Named torque limits of :func:`simulate` (besides None and an (nv,) array)."""
+
+    #: The plant's effort limits (``model.effortLimit``, from the URDF).
+    MODEL = "model"
 
 
 def _tool_positions(robot: Robot, qs: np.ndarray) -> np.ndarray:
@@ -60,7 +82,7 @@ def simulate(
     torque_disturbance: Callable[[float], np.ndarray] | None = None,
     kicks: Sequence[PositionKick] = (),
     noise: MeasurementNoise | None = None,
-    torque_limit: str | Sequence[float] | np.ndarray | None = None,
+    torque_limit: TorqueLimit | Sequence[float] | np.ndarray | None = None,
     max_error: float | Sequence[float] = 1.0,
     meta: dict | None = None,
 ) -> SimulationResult:
@@ -78,8 +100,9 @@ def simulate(
         torque_disturbance: τ_d(t) [N·m | N] of Eq. (1), shape (nv,), subtracted from τ.
         kicks: position disturbances of the plant (:class:`PositionKick`).
         noise: measurement noise (:class:`MeasurementNoise`), seeded.
-        torque_limit: None (no limit), ``"model"`` (the URDF effort limits) or (nv,) [N·m | N];
-            τ is clipped to ±limit.
+        torque_limit: None (no limit), :attr:`TorqueLimit.MODEL` (the URDF effort limits) or
+            (nv,) [N·m | N]; τ is clipped to ±limit. Strings are not accepted (the former
+            ``"model"`` is :attr:`TorqueLimit.MODEL`).
         max_error: bound on |q_i − q_d,i| [rad | m], scalar or (nv,); beyond it the run stops.
         meta: plain data stored in the result.
 
@@ -117,16 +140,33 @@ def simulate(
 
     n = n_steps + 1
     ts = dt * np.arange(n)
-    rec_q, rec_v, rec_tau = np.empty((n, nq)), np.empty((n, nv)), np.empty((n, nv))
-    rec_qr, rec_vr, rec_ar = np.empty((n, nq)), np.empty((n, nv)), np.empty((n, nv))
+    table = _tabulated(reference, dt, n, nq, nv)
+    rec_x, rec_tau = np.empty((n, nq + nv)), np.empty((n, nv))
+    if table is None:
+        rec_qr, rec_vr, rec_ar = np.empty((n, nq)), np.empty((n, nv)), np.empty((n, nv))
+    else:
+        rec_qr, rec_vr, rec_ar = (arr.copy() for arr in table)
     has_sliding = getattr(controller, "sliding_variable", None) is not None
     rec_s = np.empty((n, nv)) if has_sliding else None
     h = dt / substeps
+    bounds = bound.tolist()
+    neg_limit = None if limit is None else -limit
+    vector_space = nq == nv  # every joint's configuration is a vector: q ⊕ dq = q + dq
 
-    def accel(qq, vv, tau, t):
+    def deriv(x, t):
+        """ẋ = (q̇, q̈) at x = (q, q̇), with the held torque (and τ_d(t))."""
+        vv = x[nq:]
         u = tau if torque_disturbance is None else tau - np.asarray(torque_disturbance(t), dtype=float)
-        return pin.aba(model, data, qq, vv, u)
+        return np.concatenate((vv, aba(model, data, x[:nq], vv, u)))
 
+    def plus(x, dx):
+        """x ⊕ dx: q ⊕ dq on the configuration manifold, q̇ + dq̇."""
+        if vector_space:
+            return x + dx
+        return np.concatenate((pin.integrate(model, x[:nq], dx[:nv]), x[nq:] + dx[nv:]))
+
+    x = np.concatenate((q, v))
+    tau = np.zeros(nv)
     controller.reset()
     for k in range(n):
         t = float(ts[k])
@@ -134,50 +174,54 @@ def simulate(
             kick = pending.pop(0)
             dq = np.zeros(nv)
             dq[kick.joint] = kick.delta
-            q = pin.integrate(model, q, dq)
+            x = np.concatenate((pin.integrate(model, x[:nq], dq), x[nq:]))
             log.debug("position kick %s applied at t = %.6g s", kick, t)
-        ref = ref0 if k == 0 else as_reference_point(ref_fn(t), nq, nv, t)
-        err = pin.difference(model, ref.q, q)
-        bad = np.flatnonzero(~np.isfinite(err) | (np.abs(err) > bound))
-        if bad.size:
-            j = int(bad[0])
-            raise SimulationDivergedError(t, j, float(err[j]), f"joint error beyond the bound {bound[j]:g}")
+        q, v = x[:nq], x[nq:]
+        if table is not None:
+            ref = ReferencePoint(q=rec_qr[k], v=rec_vr[k], a=rec_ar[k])
+        else:
+            ref = ref0 if k == 0 else as_reference_point(ref_fn(t), nq, nv, t)
+            rec_qr[k], rec_vr[k], rec_ar[k] = ref.q, ref.v, ref.a
+        err = pin.difference(model, ref.q, q).tolist()
+        for e, b in zip(err, bounds):
+            if not abs(e) <= b:  # also NaN
+                j = next(i for i, (e, b) in enumerate(zip(err, bounds)) if not abs(e) <= b)
+                raise SimulationDivergedError(t, j, err[j], f"joint error beyond the bound {bounds[j]:g}")
         q_meas, v_meas = q, v
         if gen is not None:
             q_meas = pin.integrate(model, q, q_std * gen.standard_normal(nv))
             v_meas = v + v_std * gen.standard_normal(nv)
-        tau = np.asarray(controller.compute(t, q_meas, v_meas, ref), dtype=float)
-        if tau.shape != (nv,) or not np.all(np.isfinite(tau)):
+        tau = controller.compute(t, q_meas, v_meas, ref)
+        if type(tau) is not np.ndarray or tau.dtype != np.float64:
+            tau = np.asarray(tau, dtype=float)
+        if tau.shape != (nv,) or not is_finite_vector(tau):
             j = int(np.flatnonzero(~np.isfinite(tau))[0]) if tau.shape == (nv,) else None
             raise SimulationDivergedError(
                 t, j, tau, f"controller {controller.name} returned a non-finite or mis-shaped torque"
             )
         if limit is not None:
-            tau = np.clip(tau, -limit, limit)
-        rec_q[k], rec_v[k], rec_tau[k] = q, v, tau
-        rec_qr[k], rec_vr[k], rec_ar[k] = ref.q, ref.v, ref.a
+            tau = np.minimum(np.maximum(tau, neg_limit), limit)
+        rec_x[k], rec_tau[k] = x, tau
         if rec_s is not None:
             rec_s[k] = controller.sliding_variable
         if k == n - 1:
             break
         for i in range(substeps):
             ti = t + i * h
-            k1v, k1a = v, accel(q, v, tau, ti)
-            q2, v2 = pin.integrate(model, q, 0.5 * h * k1v), v + 0.5 * h * k1a
-            k2v, k2a = v2, accel(q2, v2, tau, ti + 0.5 * h)
-            q3, v3 = pin.integrate(model, q, 0.5 * h * k2v), v + 0.5 * h * k2a
-            k3v, k3a = v3, accel(q3, v3, tau, ti + 0.5 * h)
-            q4, v4 = pin.integrate(model, q, h * k3v), v + h * k3a
-            k4v, k4a = v4, accel(q4, v4, tau, ti + h)
-            q = pin.integrate(model, q, (h / 6.0) * (k1v + 2 * k2v + 2 * k3v + k4v))
-            v = v + (h / 6.0) * (k1a + 2 * k2a + 2 * k3a + k4a)
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            k1 = deriv(x, ti)
+            k2 = deriv(plus(x, 0.5 * h * k1), ti + 0.5 * h)
+            k3 = deriv(plus(x, 0.5 * h * k2), ti + 0.5 * h)
+            k4 = deriv(plus(x, h * k3), ti + h)
+            x = plus(x, (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4))
+        if not is_finite_vector(x):
+            q, v = x[:nq], x[nq:]
             bad = ~np.isfinite(v)
-            if nq == nv:  # joint-wise configuration: a non-finite q_i names joint i too
+            if vector_space:  # joint-wise configuration: a non-finite q_i names joint i too
                 bad |= ~np.isfinite(q)
             j = int(np.flatnonzero(bad)[0]) if bad.any() else None
-            raise SimulationDivergedError(t + dt, j, np.concatenate([q, v]), "non-finite plant state")
+            raise SimulationDivergedError(t + dt, j, x.copy(), "non-finite plant state")
 
+    rec_q, rec_v = np.ascontiguousarray(rec_x[:, :nq]), np.ascontiguousarray(rec_x[:, nq:])
     info = {
         "controller": controller.name,
         "plant": plant.name,
@@ -210,12 +254,32 @@ def simulate(
 def _torque_limit(plant: Robot, torque_limit) -> np.ndarray | None:
     if torque_limit is None:
         return None
-    if isinstance(torque_limit, str):
-        if torque_limit != "model":
-            raise InvalidInputError("torque_limit", torque_limit, "None, 'model' or an (nv,) array [N·m | N]")
+    if torque_limit is TorqueLimit.MODEL:
         limit = np.asarray(plant.model.effortLimit, dtype=float).copy()
+    elif isinstance(torque_limit, str | TorqueLimit):
+        raise InvalidInputError(
+            "torque_limit",
+            torque_limit,
+            "None, TorqueLimit.MODEL or an (nv,) array [N·m | N]",
+            "strings are not accepted: the URDF limits are TorqueLimit.MODEL",
+        )
     else:
         limit = as_vector("torque_limit", torque_limit, plant.nv).copy()
     if not np.all(limit > 0):
         raise InvalidInputError("torque_limit", limit, "positive limits [N·m | N]")
     return limit
+
+
+def _tabulated(reference, dt: float, n: int, nq: int, nv: int) -> tuple[np.ndarray, ...] | None:
+    """The (q_d, q̇_d, q̈_d) tables of the first n ticks, checked once, when ``reference`` is a
+    :class:`TabulatedReference` on this grid (same dt, at least n samples); else None (the
+    reference is then called every tick, which also raises for ticks off its grid)."""
+    if not isinstance(reference, TabulatedReference) or len(reference.t) < n:
+        return None
+    if abs(reference.dt - dt) > 1e-12 * dt:
+        return None
+    return (
+        as_array("reference.q", reference.q[:n], (n, nq)),
+        as_array("reference.v", reference.v[:n], (n, nv)),
+        as_array("reference.a", reference.a[:n], (n, nv)),
+    )
