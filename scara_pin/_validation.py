@@ -64,12 +64,12 @@ def is_vector(value: Any, size: int) -> bool:
 
 
 def is_finite_vector(value: np.ndarray) -> bool:
-    """Whether every entry of a float64 vector is finite; one sum, the full check on overflow.
+    """Whether every entry of a short float64 vector is finite; one sum, the full check on overflow.
 
     For hot loops that already know the array's type and shape (the simulator's state): it
     costs a fraction of ``np.all(np.isfinite(value))`` on short vectors.
     """
-    return math.isfinite(_sum(value)) or bool(np.isfinite(value).all())
+    return math.isfinite(sum(value.tolist())) or bool(np.isfinite(value).all())
 
 
 _FLOAT = np.dtype(np.float64)

@@ -41,16 +41,17 @@ Yᵀs / max(‖Yᵀs‖, boundary_layer) (default 0: the paper's law).
 
 Cost of a step
 --------------
-:meth:`TerminalSlidingController.compute` is the simulator's 1 kHz hot path: with the
-closed-form regressor and ρ > 0 it costs about 10× one ``pin.rnea`` call
-(``benchmarks/bench_core.py``). It does not re-validate its inputs (the contract of
-:class:`~scara_pin.control.controller.Controller`); the joint-wise part of the law (the errors,
-φ, φ', q̇r, q̈r, s and s^r) runs on Python floats, which for a handful of joints is several
-times cheaper than a dozen numpy calls on 4-vectors. A regressor that exposes an ``unchecked``
-attribute (as :func:`scara_pin.model.scara_regressor.regressor` does) is called through it.
-The powers are libm's ``pow`` (Python's ``**``); numpy's SIMD ``power``, which the law used
-before, can differ from it in the last bit, so runs agree with earlier versions to round-off,
-not bit for bit (the README's reproduction table is unchanged).
+:meth:`TerminalSlidingController.compute` is the simulator's 1 kHz hot path
+(``benchmarks/bench_core.py`` measures it against one ``pin.rnea`` call). It does not
+re-validate its inputs (the contract of :class:`~scara_pin.control.controller.Controller`);
+the joint-wise part of the law (the errors, φ, φ', q̇r, q̈r, s, K s^r for a diagonal K) runs
+on Python floats, which for a handful of joints is several times cheaper than a dozen numpy
+calls on 4-vectors, and a regressor with an ``unchecked`` attribute (as
+:func:`scara_pin.model.scara_regressor.regressor` has) is called through it, on lists. The
+powers |q̃|^p, |q̃|^(p−1), |s|^r stay numpy's (:func:`_magnitude_powers`): libm's ``pow``
+differs from numpy's SIMD ``power`` in the last bit, which the chattering reproduction runs
+amplify into the README's digits. Every other operation is the same IEEE operation as the
+element-wise numpy law, so the torques are bit for bit those of the plain numpy version.
 """
 
 from __future__ import annotations
@@ -79,25 +80,37 @@ DEFAULT_EPSILON = 1e-4
 RegressorFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
-def _power(p: float, epsilon: float) -> Callable[[float], tuple[float, float]]:
-    """x ↦ (φ(x), φ'(x)) for one error (module docstring), the band's coefficients computed once.
+def _magnitude_powers(x: np.ndarray, p: float, epsilon: float) -> tuple[list[float], list[float]]:
+    """(|x|^p, |x|^(p−1)) element-wise by numpy's ``power``, as lists.
 
-    A closure on floats: the controller calls it once per joint and tick.
+    numpy's SIMD ``power`` and libm's ``pow`` (Python's ``**``) differ in the last bit for about
+    a fifth of the arguments, and the chattering runs of the reproduction amplify one bit into
+    the README's printed digits, so the law keeps numpy's powers. Inside the band |x| < ε the
+    powers are not used; ``max(|x|, ε)`` keeps 0^(p−1) out of the computation there (the other
+    entries are unchanged, so are their powers).
     """
+    ax = np.abs(x)
+    if epsilon > 0:
+        base = np.maximum(ax, epsilon)
+        return (base**p).tolist(), (base ** (p - 1.0)).tolist()
+    with np.errstate(divide="ignore"):  # ε = 0: φ'(0) = ∞
+        return (ax**p).tolist(), (ax ** (p - 1.0)).tolist()
+
+
+def _power(p: float, epsilon: float) -> Callable[[float, float, float], tuple[float, float]]:
+    """(x, |x|^p, |x|^(p−1)) ↦ (φ(x), φ'(x)) for one error (module docstring), the band's
+    coefficients computed once. A closure on floats: the controller calls it once per joint
+    and tick."""
     a = (2.0 - p) * epsilon ** (p - 1.0) if epsilon > 0 else 0.0
     b = (p - 1.0) * epsilon ** (p - 2.0) if epsilon > 0 else 0.0
-    pm1 = p - 1.0
 
-    def phi(x: float) -> tuple[float, float]:
+    def phi(x: float, power: float, power_m1: float) -> tuple[float, float]:
         if p == 1.0:
             return x, 1.0
         ax = abs(x)
         if ax < epsilon:
             return a * x + b * x * ax, a + 2.0 * b * ax
-        if ax == 0.0:  # ε = 0: φ(0) = 0, φ'(0) = ∞
-            return 0.0, math.inf
-        power = ax**p
-        return (power if x > 0 else -power), p * ax**pm1
+        return (power if x > 0 else -power if x < 0 else 0.0), p * power_m1
 
     return phi
 
@@ -114,8 +127,10 @@ def terminal_power(x: np.ndarray, p: float, epsilon: float) -> tuple[np.ndarray,
         (φ, φ'), each of x's shape.
     """
     arr = np.asarray(x, dtype=float)
-    power = _power(p, epsilon)
-    pairs = [power(xi) for xi in arr.ravel().tolist()]
+    flat = arr.ravel()
+    powers = _magnitude_powers(flat, p, epsilon) if p != 1.0 else (flat.tolist(), flat.tolist())
+    phi_of = _power(p, epsilon)
+    pairs = [phi_of(xi, pw, pm) for xi, pw, pm in zip(flat.tolist(), *powers)]
     phi = np.array([pair[0] for pair in pairs]).reshape(arr.shape)
     dphi = np.array([pair[1] for pair in pairs]).reshape(arr.shape)
     return phi, dphi
@@ -217,22 +232,29 @@ class TerminalSlidingController:
 
     def _law(self, q, v, reference: ReferencePoint) -> tuple[list[float], ...]:
         """s, q̇r, q̈r, the reaching term K s^r (its diagonal part) and q̇, as lists of floats,
-        joint by joint."""
-        e = pin.difference(self.robot.model, reference.q, q).tolist()  # q̃ = q − q_d
+        joint by joint (the same IEEE operations as the element-wise numpy law)."""
+        p, eps = self.p, self.epsilon
+        e = pin.difference(self.robot.model, reference.q, q)  # q̃ = q − q_d
+        e_list = e.tolist()
+        powers = _magnitude_powers(e, p, eps) if p != 1.0 else (e_list, e_list)
         v = v.tolist()
-        power, r = self._power, self.r
-        s_out, vr_out, ar_out, reach = [], [], [], []
-        for ei, vi, rv, ra, (al, lam, k) in zip(e, v, reference.v.tolist(), reference.a.tolist(), self._joints):
+        phi_of = self._power
+        s_out, vr_out, ar_out = [], [], []
+        for ei, pw, pm, vi, rv, ra, (al, lam, _) in zip(
+            e_list, *powers, v, reference.v.tolist(), reference.a.tolist(), self._joints
+        ):
             ed = vi - rv
-            phi, dphi = power(ei)
+            phi, dphi = phi_of(ei, pw, pm)
             v_r = rv - al * ei - lam * phi
             # ε = 0 at q̃_i = 0: inf·0 on the manifold q̃_i ≡ 0 means 0, inf·q̃̇_i ≠ 0 stays inf
             term = 0.0 if ei == 0 and ed == 0 else dphi * ed
-            si = vi - v_r
-            s_out.append(si)
+            s_out.append(vi - v_r)
             vr_out.append(v_r)
             ar_out.append(ra - al * ed - lam * term)
-            reach.append(k * (si**r if si > 0 else -((-si) ** r)) if si != 0 else 0.0)  # k_i sign(s_i)|s_i|^r
+        # k_i sign(s_i)|s_i|^r, |s|^r by numpy's power (see _magnitude_powers)
+        r = self.r
+        mags = [abs(x) for x in s_out] if r == 1.0 else (np.abs(np.array(s_out)) ** r).tolist()
+        reach = [k * (m if si > 0 else -m if si < 0 else 0.0) for si, m, (_, _, k) in zip(s_out, mags, self._joints)]
         return s_out, vr_out, ar_out, reach, v
 
     def compute(self, t: float, q, v, reference: ReferencePoint) -> np.ndarray:
@@ -245,22 +267,21 @@ class TerminalSlidingController:
         s, v_r, a_r, reach, v_list = self._law(q, v, reference)
         self.sliding_variable = s = np.array(s)
         reach = np.array(reach) if self._k_full is None else self._k_full.dot(reach)  # K s^r
+        y = None
         if self.regressor is None:
-            tau = reference_torque(self.robot.model, self.robot.data, q, v, np.array(v_r), np.array(a_r)) - reach
+            nominal = reference_torque(self.robot.model, self.robot.data, q, v, np.array(v_r), np.array(a_r))
         else:
             if self._y_lists is not None:
                 y = self._y_lists(q.tolist(), v_list, v_r, a_r)
             else:
                 y = self.regressor(q, v, np.array(v_r), np.array(a_r))
-            # Y θ0 + w with w = −ρ Y Yᵀs/‖Yᵀs‖ (Eq. 12) is Y evaluated at the corrected
-            # parameters θ0 − ρ Yᵀs/‖Yᵀs‖: one product with Y instead of two
-            theta = self.theta0
-            if self.rho > 0:
-                yts = s.dot(y)  # Yᵀs; ndarray.dot is half the cost of @ on these sizes
-                denom = max(math.sqrt(yts.dot(yts)), self.boundary_layer)
-                if denom > 0:
-                    theta = theta - (self.rho / denom) * yts
-            tau = y.dot(theta) - reach
+            nominal = y.dot(self.theta0)  # ndarray.dot: the same bits as @, half the cost here
+        tau = nominal - reach
         if self._linear:
             tau = tau - self.k_linear.dot(s)
+        if y is not None and self.rho > 0:
+            yts = s.dot(y)  # Yᵀs
+            denom = max(math.sqrt(yts.dot(yts)), self.boundary_layer)
+            if denom > 0:
+                tau = tau - self.rho * y.dot(yts) / denom
         return tau

@@ -152,12 +152,15 @@ def simulate(
     bounds = bound.tolist()
     neg_limit = None if limit is None else -limit
     vector_space = nq == nv  # every joint's configuration is a vector: q ⊕ dq = q + dq
+    concatenate = np.concatenate
 
     def deriv(x, t):
         """ẋ = (q̇, q̈) at x = (q, q̇), with the held torque (and τ_d(t))."""
         vv = x[nq:]
-        u = tau if torque_disturbance is None else tau - np.asarray(torque_disturbance(t), dtype=float)
-        return np.concatenate((vv, aba(model, data, x[:nq], vv, u)))
+        if torque_disturbance is None:
+            return concatenate((vv, aba(model, data, x[:nq], vv, tau)))
+        u = tau - np.asarray(torque_disturbance(t), dtype=float)
+        return concatenate((vv, aba(model, data, x[:nq], vv, u)))
 
     def plus(x, dx):
         """x ⊕ dx: q ⊕ dq on the configuration manifold, q̇ + dq̇."""
