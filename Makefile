@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= results
 
-.PHONY: test reproduce lint urdf clean
+.PHONY: test reproduce lint urdf clean bench
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -24,6 +24,13 @@ reproduce: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check scara_pin tests benchmarks
 	$(VENV)/bin/ruff format --check scara_pin tests benchmarks
+
+# The quick benchmarks (a few minutes): the fast core's targets first, then the others.
+bench: $(STAMP)
+	$(PY) benchmarks/bench_core.py --quick
+	$(PY) benchmarks/bench_regressor.py --number 500
+	$(PY) benchmarks/bench_integrator.py
+	$(PY) benchmarks/sweep_epsilon.py
 
 urdf: $(STAMP)
 	$(VENV)/bin/scara-pin urdf

@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from scara_pin import load_scara
+from scara_pin.model import dynamics as dy
 from scara_pin.model import reduction as bp
 from scara_pin.model import regressor as rg
 from scara_pin.model import scara_regressor as sr
@@ -36,16 +37,18 @@ def main(argv=None) -> int:
     robot = load_scara()
     model, data = robot.model, robot.data
     q, v, v_ref, a_ref = bp.random_sample(robot, np.random.default_rng(0))
+    lists = (q.tolist(), v.tolist(), v_ref.tolist(), a_ref.tolist())
     base = bp.base_parameters(robot).expressed_in(sr.scara_grouping(robot), sr.COLUMNS)
 
     cases = [
         ("pin.rnea (baseline)", lambda: pin.rnea(model, data, q, v, a_ref), n),
         (
-            "M q̈r + C q̇r + G (crba, computeCoriolisMatrix, gravity)",
-            lambda: _reference(model, data, q, v, v_ref, a_ref),
+            "reference_torque: M q̈r + C q̇r + G (crba, Coriolis, gravity)",
+            lambda: dy.reference_torque(model, data, q, v, v_ref, a_ref),
             n,
         ),
         ("sr.regressor (closed form, numpy)", lambda: sr.regressor(q, v, v_ref, a_ref), n),
+        ("sr.regressor.unchecked (lists, no checks)", lambda: sr.regressor.unchecked(*lists), n),
         ("eq15.regressor_as_printed", lambda: eq15.regressor_as_printed(q, v, v_ref, a_ref), n),
         ("pin.computeJointTorqueRegressor", lambda: pin.computeJointTorqueRegressor(model, data, q, v, a_ref), n),
         ("torque_regressor (+ armature columns)", lambda: rg.torque_regressor(robot, q, v, a_ref), n),
@@ -76,16 +79,6 @@ def main(argv=None) -> int:
 
 def _width(text: str) -> int:
     return sum(not unicodedata.combining(ch) for ch in text)
-
-
-def _reference(model, data, q, v, v_ref, a_ref):
-    mass = pin.crba(model, data, q)
-    mass = np.triu(mass) + np.triu(mass, 1).T
-    return (
-        mass @ a_ref
-        + pin.computeCoriolisMatrix(model, data, q, v) @ v_ref
-        + pin.computeGeneralizedGravity(model, data, q)
-    )
 
 
 if __name__ == "__main__":

@@ -150,6 +150,9 @@ def simulate(
     rec_s = np.empty((n, nv)) if has_sliding else None
     h = dt / substeps
     bounds = bound.tolist()
+    # one bound for every joint (the default): the largest error decides; q and the reference are
+    # finite here (checked the tick before and on entry), so max() sees no NaN
+    uniform = bounds[0] if len(set(bounds)) == 1 else None
     neg_limit = None if limit is None else -limit
     vector_space = nq == nv  # every joint's configuration is a vector: q ⊕ dq = q + dq
     concatenate = np.concatenate
@@ -162,11 +165,11 @@ def simulate(
         u = tau - np.asarray(torque_disturbance(t), dtype=float)
         return concatenate((vv, aba(model, data, x[:nq], vv, u)))
 
-    def plus(x, dx):
+    def on_manifold(x, dx):
         """x ⊕ dx: q ⊕ dq on the configuration manifold, q̇ + dq̇."""
-        if vector_space:
-            return x + dx
         return np.concatenate((pin.integrate(model, x[:nq], dx[:nv]), x[nq:] + dx[nv:]))
+
+    plus = np.add if vector_space else on_manifold  # np.add(x, dx) is x + dx, without a Python call
 
     x = np.concatenate((q, v))
     tau = np.zeros(nv)
@@ -186,10 +189,9 @@ def simulate(
             ref = ref0 if k == 0 else as_reference_point(ref_fn(t), nq, nv, t)
             rec_qr[k], rec_vr[k], rec_ar[k] = ref.q, ref.v, ref.a
         err = pin.difference(model, ref.q, q).tolist()
-        for e, b in zip(err, bounds):
-            if not abs(e) <= b:  # also NaN
-                j = next(i for i, (e, b) in enumerate(zip(err, bounds)) if not abs(e) <= b)
-                raise SimulationDivergedError(t, j, err[j], f"joint error beyond the bound {bounds[j]:g}")
+        if not (max(map(abs, err)) <= uniform if uniform else all(map(_within, err, bounds))):
+            j = next(i for i, (e, b) in enumerate(zip(err, bounds)) if not abs(e) <= b)  # NaN fails too
+            raise SimulationDivergedError(t, j, err[j], f"joint error beyond the bound {bounds[j]:g}")
         q_meas, v_meas = q, v
         if gen is not None:
             q_meas = pin.integrate(model, q, q_std * gen.standard_normal(nv))
@@ -252,6 +254,10 @@ def simulate(
         substeps=substeps,
         meta=info,
     )
+
+
+def _within(error: float, bound: float) -> bool:
+    return abs(error) <= bound
 
 
 def _torque_limit(plant: Robot, torque_limit) -> np.ndarray | None:
