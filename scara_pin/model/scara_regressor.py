@@ -9,8 +9,10 @@ with the Christoffel-symbol C, which equals Pinocchio's C for the SCARA (tested)
 :data:`COLUMNS`: the paper's Eq. (15) order with ZZ3 and ZZ4 merged into ZZ3R = ZZ3 + ZZ4
 (they are not separately identifiable) and the column the paper lacks appended: M4, the tool
 slide's mass, through which joint 4 carries gravity. ``regressor(q, v, v_ref, a_ref) @
-theta(base)`` = M(q) q̈r + C(q, q̇) q̇r + G(q); it is plain numpy (about 5 µs a call, ~7×
-pin.rnea). Eq. (15) as printed, and the erratum, are in :mod:`scara_pin.study.eq15`.
+theta(base)`` = M(q) q̈r + C(q, q̇) q̇r + G(q); it is plain Python floats into one numpy array
+(about 7× pin.rnea checked, 3× through ``regressor.unchecked``, which takes four lists of floats
+and is what the sliding controller calls). Eq. (15) as printed, and the erratum, are in
+:mod:`scara_pin.study.eq15`.
 """
 
 from __future__ import annotations
