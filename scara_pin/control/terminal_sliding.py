@@ -38,17 +38,32 @@ simulator stops with an error saying when and which joint.
 
 The robust term is discontinuous at Yᵀs = 0; ``boundary_layer`` > 0 replaces Yᵀs/‖Yᵀs‖ by
 Yᵀs / max(‖Yᵀs‖, boundary_layer) (default 0: the paper's law).
+
+Cost of a step
+--------------
+:meth:`TerminalSlidingController.compute` is the simulator's 1 kHz hot path
+(``benchmarks/bench_core.py`` measures it against one ``pin.rnea`` call). It does not
+re-validate its inputs (the contract of :class:`~scara_pin.control.controller.Controller`);
+the joint-wise part of the law (the errors, φ, φ', q̇r, q̈r, s, K s^r for a diagonal K) runs
+on Python floats, which for a handful of joints is several times cheaper than a dozen numpy
+calls on 4-vectors, and a regressor with an ``unchecked`` attribute (as
+:func:`scara_pin.model.scara_regressor.regressor` has) is called through it, on lists. The
+powers |q̃|^p, |q̃|^(p−1), |s|^r stay numpy's (:func:`_magnitude_powers`): libm's ``pow``
+differs from numpy's SIMD ``power`` in the last bit, which the chattering reproduction runs
+amplify into the README's digits. Every other operation is the same IEEE operation as the
+element-wise numpy law, so the torques are bit for bit those of the plain numpy version.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector
 from ..exceptions import GainError
+from ..model.dynamics import reference_torque
 from ..model.robot import Robot
 from .controller import ReferencePoint, diagonal_gain, exponent, nonnegative
 
@@ -65,28 +80,59 @@ DEFAULT_EPSILON = 1e-4
 RegressorFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
+def _magnitude_powers(x: np.ndarray, p: float, epsilon: float) -> tuple[list[float], list[float]]:
+    """(|x|^p, |x|^(p−1)) element-wise by numpy's ``power``, as lists.
+
+    numpy's SIMD ``power`` and libm's ``pow`` (Python's ``**``) differ in the last bit for about
+    a fifth of the arguments, and the chattering runs of the reproduction amplify one bit into
+    the README's printed digits, so the law keeps numpy's powers. Inside the band |x| < ε the
+    powers are not used; ``max(|x|, ε)`` keeps 0^(p−1) out of the computation there (the other
+    entries are unchanged, so are their powers).
+    """
+    ax = np.abs(x)
+    if epsilon > 0:
+        base = np.maximum(ax, epsilon)
+        return (base**p).tolist(), (base ** (p - 1.0)).tolist()
+    with np.errstate(divide="ignore"):  # ε = 0: φ'(0) = ∞
+        return (ax**p).tolist(), (ax ** (p - 1.0)).tolist()
+
+
+def _power(p: float, epsilon: float) -> Callable[[float, float, float], tuple[float, float]]:
+    """(x, |x|^p, |x|^(p−1)) ↦ (φ(x), φ'(x)) for one error (module docstring), the band's
+    coefficients computed once. A closure on floats: the controller calls it once per joint
+    and tick."""
+    a = (2.0 - p) * epsilon ** (p - 1.0) if epsilon > 0 else 0.0
+    b = (p - 1.0) * epsilon ** (p - 2.0) if epsilon > 0 else 0.0
+
+    def phi(x: float, power: float, power_m1: float) -> tuple[float, float]:
+        if p == 1.0:
+            return x, 1.0
+        ax = abs(x)
+        if ax < epsilon:
+            return a * x + b * x * ax, a + 2.0 * b * ax
+        return (power if x > 0 else -power if x < 0 else 0.0), p * power_m1
+
+    return phi
+
+
 def terminal_power(x: np.ndarray, p: float, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
     """(φ(x), φ'(x)) element-wise: sign(x)|x|^p outside |x| < ε, the C¹ polynomial inside.
 
     Args:
         x: errors, any shape [rad | m].
         p: exponent in (1/2, 1].
-        epsilon: half-width of the band ≥ 0 [rad | m]; 0 gives the pure power.
+        epsilon: half-width of the band ≥ 0 [rad | m]; 0 gives the pure power (φ'(0) = ∞).
+
+    Returns:
+        (φ, φ'), each of x's shape.
     """
-    ax = np.abs(x)
-    if p == 1.0:
-        return np.asarray(x, dtype=float).copy(), np.ones_like(ax)
-    with np.errstate(divide="ignore"):
-        phi = np.sign(x) * ax**p
-        dphi = p * ax ** (p - 1.0)
-    if epsilon > 0:
-        inside = ax < epsilon
-        if np.any(inside):
-            a = (2.0 - p) * epsilon ** (p - 1.0)
-            b = (p - 1.0) * epsilon ** (p - 2.0)
-            xi = x[inside]
-            phi[inside] = a * xi + b * xi * np.abs(xi)
-            dphi[inside] = a + 2.0 * b * np.abs(xi)
+    arr = np.asarray(x, dtype=float)
+    flat = arr.ravel()
+    powers = _magnitude_powers(flat, p, epsilon) if p != 1.0 else (flat.tolist(), flat.tolist())
+    phi_of = _power(p, epsilon)
+    pairs = [phi_of(xi, pw, pm) for xi, pw, pm in zip(flat.tolist(), *powers)]
+    phi = np.array([pair[0] for pair in pairs]).reshape(arr.shape)
+    dphi = np.array([pair[1] for pair in pairs]).reshape(arr.shape)
     return phi, dphi
 
 
@@ -94,7 +140,7 @@ class TerminalSlidingController:
     """Terminal sliding control on a nominal model.
 
     Args:
-        model: the controller's nominal Robot (never the plant).
+        robot: the controller's nominal Robot (never the plant).
         k: K, positive definite (scalar, (nv,) or (nv, nv)) [N·m/(rad/s)^r].
         lam: Λ, positive definite [1/s · rad^(1−p)].
         rho: ρ ≥ 0, the bound on ‖θ0 − θ‖ [units of θ].
@@ -102,7 +148,10 @@ class TerminalSlidingController:
         r: exponent of the reaching term, 0 < r ≤ 1.
         regressor: Y(q, q̇, q̇r, q̈r) → (nv, m), the base-parameter Slotine–Li regressor; needed
             when ρ > 0. With ``theta0`` it also gives the nominal term Y θ0; without it the
-            nominal term comes from Pinocchio (M̂ q̈r + Ĉ q̇r + Ĝ).
+            nominal term comes from Pinocchio (M̂ q̈r + Ĉ q̇r + Ĝ,
+            :func:`~scara_pin.model.dynamics.reference_torque`). It is called with float64
+            (nv,) arrays; if it has an ``unchecked`` attribute, that is called instead, with
+            the same four arguments as lists of floats (no checks, no conversions).
         theta0: nominal base parameters θ0, shape (m,), in the regressor's column order.
         epsilon: the singularity band of q̈r (module docstring) [rad | m].
         boundary_layer: smoothing of the robust term, ≥ 0 [units of Yᵀs].
@@ -111,11 +160,14 @@ class TerminalSlidingController:
             its future work); default 0, the paper's surface.
         k_linear: K_l, positive semi-definite [N·m·s/rad]: the linear reaching term
             −K_l s − K s^r of the fast terminal reaching law; default 0.
+
+    Attributes:
+        robot: the nominal robot; ``sliding_variable``: the last s, (nv,).
     """
 
     def __init__(
         self,
-        model: Robot,
+        robot: Robot,
         k=PAPER_K,
         lam=PAPER_LAMBDA,
         rho: float = PAPER_RHO,
@@ -129,7 +181,7 @@ class TerminalSlidingController:
         alpha=0.0,
         k_linear=0.0,
     ) -> None:
-        n = model.nv
+        n = robot.nv
         self.alpha = diagonal_gain("alpha", alpha, n, allow_zero=True)
         self.k_linear = diagonal_gain("k_linear", k_linear, n, allow_zero=True)
         if not np.allclose(self.alpha, np.diag(np.diag(self.alpha))):
@@ -137,7 +189,7 @@ class TerminalSlidingController:
         self.alpha_diag = np.diag(self.alpha).copy()
         fast = bool(np.any(self.alpha_diag > 0) or np.any(self.k_linear != 0))
         self.name = ("GFTSM" if fast else "TSM") if p < 1 or r < 1 else "SMC"
-        self.model = model
+        self.robot = robot
         self.k = diagonal_gain("k", k, n)
         self.lam = diagonal_gain("lam", lam, n)
         if not np.allclose(self.lam, np.diag(np.diag(self.lam))):
@@ -155,47 +207,81 @@ class TerminalSlidingController:
         self.regressor = regressor
         self.theta0 = None if theta0 is None else np.asarray(theta0, dtype=float).copy()
         self.sliding_variable = np.zeros(n)
+        # per-tick constants: the joint-wise gains as floats, the band's coefficients
+        self._power = _power(self.p, self.epsilon)
+        diagonal = bool(np.array_equal(self.k, np.diag(np.diag(self.k))))
+        k_fold = np.diag(self.k).tolist() if diagonal else [1.0] * n
+        self._k_full = None if diagonal else self.k  # K s^r = diag(K) ∘ s^r folded into the loop
+        self._joints = tuple(zip(self.alpha_diag.tolist(), self.lam_diag.tolist(), k_fold))
+        # the regressor's unchecked form takes lists of floats (what _law computes); a plain
+        # callable gets float64 arrays
+        self._y_lists = getattr(regressor, "unchecked", None)
+        self._linear = bool(np.any(self.k_linear != 0))
 
     def reset(self) -> None:
         """Forget the last sliding variable."""
-        self.sliding_variable = np.zeros(self.model.nv)
+        self.sliding_variable = np.zeros(self.robot.nv)
 
     def references(self, q, v, reference: ReferencePoint) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(s, q̇r, q̈r) for the measured state and the reference (module docstring)."""
-        m = self.model.model
-        e = pin.difference(m, reference.q, q)  # q̃ = q − q_d
-        ed = v - reference.v
-        phi, dphi = terminal_power(e, self.p, self.epsilon)
-        v_r = reference.v - self.alpha_diag * e - self.lam_diag * phi
-        with np.errstate(invalid="ignore"):
-            term = dphi * ed  # ε = 0 at q̃_i = 0: inf·0 on the manifold q̃_i ≡ 0 means 0, inf·ẽ ≠ 0 stays inf
-        term[(e == 0) & (ed == 0)] = 0.0
-        a_r = reference.a - self.alpha_diag * ed - self.lam_diag * term
-        return v - v_r, v_r, a_r
+        """(s, q̇r, q̈r), each (nv,), for the measured state and the reference (module docstring).
+
+        Same contract as :meth:`compute`: float64 arrays of the right shapes, not re-checked.
+        """
+        s, v_r, a_r, _, _ = self._law(q, v, reference)
+        return np.array(s), np.array(v_r), np.array(a_r)
+
+    def _law(self, q, v, reference: ReferencePoint) -> tuple[list[float], ...]:
+        """s, q̇r, q̈r, the reaching term K s^r (its diagonal part) and q̇, as lists of floats,
+        joint by joint (the same IEEE operations as the element-wise numpy law)."""
+        p, eps = self.p, self.epsilon
+        e = pin.difference(self.robot.model, reference.q, q)  # q̃ = q − q_d
+        e_list = e.tolist()
+        powers = _magnitude_powers(e, p, eps) if p != 1.0 else (e_list, e_list)
+        v = v.tolist()
+        phi_of = self._power
+        s_out, vr_out, ar_out = [], [], []
+        for ei, pw, pm, vi, rv, ra, (al, lam, _) in zip(
+            e_list, *powers, v, reference.v.tolist(), reference.a.tolist(), self._joints
+        ):
+            ed = vi - rv
+            phi, dphi = phi_of(ei, pw, pm)
+            v_r = rv - al * ei - lam * phi
+            # ε = 0 at q̃_i = 0: inf·0 on the manifold q̃_i ≡ 0 means 0, inf·q̃̇_i ≠ 0 stays inf
+            term = 0.0 if ei == 0 and ed == 0 else dphi * ed
+            s_out.append(vi - v_r)
+            vr_out.append(v_r)
+            ar_out.append(ra - al * ed - lam * term)
+        # k_i sign(s_i)|s_i|^r, |s|^r by numpy's power (see _magnitude_powers)
+        r = self.r
+        mags = [abs(x) for x in s_out] if r == 1.0 else (np.abs(np.array(s_out)) ** r).tolist()
+        reach = [k * (m if si > 0 else -m if si < 0 else 0.0) for si, m, (_, _, k) in zip(s_out, mags, self._joints)]
+        return s_out, vr_out, ar_out, reach, v
 
     def compute(self, t: float, q, v, reference: ReferencePoint) -> np.ndarray:
-        """τ [N·m | N] for measured q [rad | m], q̇ [rad/s | m/s] and the reference."""
-        m = self.model.model
-        q = as_vector("q", q, m.nq)
-        v = as_vector("v", v, m.nv)
-        s, v_r, a_r = self.references(q, v, reference)
-        self.sliding_variable = s
-        if self.regressor is not None:
-            y = self.regressor(q, v, v_r, a_r)
-            nominal = y @ self.theta0
+        """τ [N·m | N] for measured q [rad | m], q̇ [rad/s | m/s] and the reference.
+
+        The hot path: q (nq,), v (nv,) and the reference's arrays must be finite float64
+        arrays (the simulator checks them once; see
+        :class:`~scara_pin.control.controller.Controller`).
+        """
+        s, v_r, a_r, reach, v_list = self._law(q, v, reference)
+        self.sliding_variable = s = np.array(s)
+        reach = np.array(reach) if self._k_full is None else self._k_full.dot(reach)  # K s^r
+        y = None
+        if self.regressor is None:
+            nominal = reference_torque(self.robot.model, self.robot.data, q, v, np.array(v_r), np.array(a_r))
         else:
-            y = None
-            data = self.model.data
-            mass = pin.crba(m, data, q)
-            mass = np.triu(mass) + np.triu(mass, 1).T
-            nominal = (
-                mass @ a_r + pin.computeCoriolisMatrix(m, data, q, v) @ v_r + pin.computeGeneralizedGravity(m, data, q)
-            )
-        tau = nominal - self.k @ (np.sign(s) * np.abs(s) ** self.r) - self.k_linear @ s
+            if self._y_lists is not None:
+                y = self._y_lists(q.tolist(), v_list, v_r, a_r)
+            else:
+                y = self.regressor(q, v, np.array(v_r), np.array(a_r))
+            nominal = y.dot(self.theta0)  # ndarray.dot: the same bits as @, half the cost here
+        tau = nominal - reach
+        if self._linear:
+            tau = tau - self.k_linear.dot(s)
         if y is not None and self.rho > 0:
-            yts = y.T @ s
-            norm = float(np.linalg.norm(yts))
-            denom = max(norm, self.boundary_layer)
+            yts = s.dot(y)  # Yᵀs
+            denom = max(math.sqrt(yts.dot(yts)), self.boundary_layer)
             if denom > 0:
-                tau = tau - self.rho * (y @ yts) / denom
+                tau = tau - self.rho * y.dot(yts) / denom
         return tau
