@@ -120,8 +120,6 @@ def test_readme_map_matches_the_tree():
         elif name.endswith(".py"):
             listed.add(name if indent == 2 else f"{package}/{name}")
     actual = {
-        str(p.relative_to(PACKAGE))
-        for p in PACKAGE.rglob("*.py")
-        if p.name != "__init__.py" or p.parent == PACKAGE
+        str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if p.name != "__init__.py" or p.parent == PACKAGE
     }
     assert listed == actual, f"README map: missing {sorted(actual - listed)}, extra {sorted(listed - actual)}"

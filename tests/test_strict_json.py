@@ -28,20 +28,24 @@ def _strict(text: str):
 
 @pytest.fixture(scope="module")
 def records():
-    """Two runs: one that never settles to 1e-5 m (circle, right elbow, TSM) and one kick."""
-    wanted = {"circle/right-elbow/TSM", "disturbance/main/CTC"}
+    """Two runs: one that never settles to 1e-5 m (ρ at its bound chatters at 2e-3 m) and one kick.
+
+    (Not the right-elbow circle: its limit cycle of about 2e-5 m can dip below 1e-5 m at the
+    last sample, and whether it does moves with the last bit of the arithmetic.)
+    """
+    wanted = {"uncertainty/rho-bound/TSM", "disturbance/main/CTC"}
     return run_all([sc for sc in paper_scenarios() if sc.name in wanted])
 
 
 def test_results_json_text_is_strict(records):
     data = _strict(results_json_text(records))
     runs = {run["name"]: run for run in data["runs"]}
-    never = runs["circle/right-elbow/TSM"]
+    never = runs["uncertainty/rho-bound/TSM"]
     assert never["settling_time_1e-5_m_s"] is None
     assert "never stays below 1e-5 m" in never["settling_time_1e-5_m_s_reason"]
     assert never["recovery_time_1e-4_s"] is None
     assert never["recovery_time_1e-4_s_reason"] == "no position kick in this scenario"
-    assert never["rho"] == pytest.approx(0.045) and "rho_reason" not in never
+    assert never["rho"] > 1.0 and "rho_reason" not in never  # ρ at its bound ‖θ0 − θ‖ ≈ 1.19
     kicked = runs["disturbance/main/CTC"]
     assert kicked["rho"] is None and kicked["rho_reason"] == "CTC has no ρ"
     assert kicked["recovery_time_1e-4_s"] > 0 and "recovery_time_1e-4_s_reason" not in kicked

@@ -48,10 +48,10 @@ the joint-wise part of the law (the errors, φ, φ', q̇r, q̈r, s, K s^r for a 
 on Python floats, which for a handful of joints is several times cheaper than a dozen numpy
 calls on 4-vectors, and a regressor with an ``unchecked`` attribute (as
 :func:`scara_pin.model.scara_regressor.regressor` has) is called through it, on lists. The
-powers |q̃|^p, |q̃|^(p−1), |s|^r stay numpy's (:func:`_magnitude_powers`): libm's ``pow``
-differs from numpy's SIMD ``power`` in the last bit, which the chattering reproduction runs
-amplify into the README's digits. Every other operation is the same IEEE operation as the
-element-wise numpy law, so the torques are bit for bit those of the plain numpy version.
+powers |q̃|^p, |q̃|^(p−1), |s|^r are libm's ``pow`` (:func:`_magnitude_powers`), which differs
+from numpy's SIMD ``power`` in the last bit for some arguments; every other operation is the
+same IEEE operation as the element-wise numpy law. The chattering reproduction runs amplify
+such a last-bit difference into their printed digits (docs/controllers.md, "Cost").
 """
 
 from __future__ import annotations
@@ -80,39 +80,30 @@ DEFAULT_EPSILON = 1e-4
 RegressorFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
-def _magnitude_powers(x: np.ndarray, p: float, epsilon: float) -> tuple[list[float], list[float]]:
-    """(|x|^p, |x|^(p−1)) element-wise by numpy's ``power``, as lists.
+def _phi(x: float, p: float, epsilon: float, band: tuple[float, float]) -> tuple[float, float]:
+    """(φ(x), φ'(x)) for one error x [rad | m] (module docstring): sign(x)|x|^p outside the band
+    |x| < ε, the C¹ polynomial a x + b x|x| (``band`` = (a, b)) inside; φ'(0) = ∞ when ε = 0.
 
-    numpy's SIMD ``power`` and libm's ``pow`` (Python's ``**``) differ in the last bit for about
-    a fifth of the arguments, and the chattering runs of the reproduction amplify one bit into
-    the README's printed digits, so the law keeps numpy's powers. Inside the band |x| < ε the
-    powers are not used; ``max(|x|, ε)`` keeps 0^(p−1) out of the computation there (the other
-    entries are unchanged, so are their powers).
+    Plain floats and libm's ``pow`` (Python's ``**``): on a handful of joints several times
+    cheaper than numpy's ``power`` on a vector, and independent of the SIMD kernel numpy picks
+    on a given processor (numpy's ``power`` and libm's ``pow`` differ in the last bit for some
+    arguments).
     """
-    ax = np.abs(x)
+    if p == 1.0:
+        return x, 1.0
+    ax = abs(x)
+    if ax < epsilon:
+        a, b = band
+        return a * x + b * x * ax, a + 2.0 * b * ax
+    power = ax**p
+    return (power if x > 0 else -power if x < 0 else 0.0), (p * ax ** (p - 1.0) if ax > 0 else math.inf)
+
+
+def _band_coefficients(p: float, epsilon: float) -> tuple[float, float]:
+    """(a, b) of the band polynomial φ(x) = a x + b x|x| for |x| < ε (module docstring)."""
     if epsilon > 0:
-        base = np.maximum(ax, epsilon)
-        return (base**p).tolist(), (base ** (p - 1.0)).tolist()
-    with np.errstate(divide="ignore"):  # ε = 0: φ'(0) = ∞
-        return (ax**p).tolist(), (ax ** (p - 1.0)).tolist()
-
-
-def _power(p: float, epsilon: float) -> Callable[[float, float, float], tuple[float, float]]:
-    """(x, |x|^p, |x|^(p−1)) ↦ (φ(x), φ'(x)) for one error (module docstring), the band's
-    coefficients computed once. A closure on floats: the controller calls it once per joint
-    and tick."""
-    a = (2.0 - p) * epsilon ** (p - 1.0) if epsilon > 0 else 0.0
-    b = (p - 1.0) * epsilon ** (p - 2.0) if epsilon > 0 else 0.0
-
-    def phi(x: float, power: float, power_m1: float) -> tuple[float, float]:
-        if p == 1.0:
-            return x, 1.0
-        ax = abs(x)
-        if ax < epsilon:
-            return a * x + b * x * ax, a + 2.0 * b * ax
-        return (power if x > 0 else -power if x < 0 else 0.0), p * power_m1
-
-    return phi
+        return (2.0 - p) * epsilon ** (p - 1.0), (p - 1.0) * epsilon ** (p - 2.0)
+    return 0.0, 0.0
 
 
 def terminal_power(x: np.ndarray, p: float, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
@@ -127,10 +118,8 @@ def terminal_power(x: np.ndarray, p: float, epsilon: float) -> tuple[np.ndarray,
         (φ, φ'), each of x's shape.
     """
     arr = np.asarray(x, dtype=float)
-    flat = arr.ravel()
-    powers = _magnitude_powers(flat, p, epsilon) if p != 1.0 else (flat.tolist(), flat.tolist())
-    phi_of = _power(p, epsilon)
-    pairs = [phi_of(xi, pw, pm) for xi, pw, pm in zip(flat.tolist(), *powers)]
+    band = _band_coefficients(p, epsilon)
+    pairs = [_phi(xi, p, epsilon, band) for xi in arr.ravel().tolist()]
     phi = np.array([pair[0] for pair in pairs]).reshape(arr.shape)
     dphi = np.array([pair[1] for pair in pairs]).reshape(arr.shape)
     return phi, dphi
@@ -208,7 +197,7 @@ class TerminalSlidingController:
         self.theta0 = None if theta0 is None else np.asarray(theta0, dtype=float).copy()
         self.sliding_variable = np.zeros(n)
         # per-tick constants: the joint-wise gains as floats, the band's coefficients
-        self._power = _power(self.p, self.epsilon)
+        self._band = _band_coefficients(self.p, self.epsilon)
         diagonal = bool(np.array_equal(self.k, np.diag(np.diag(self.k))))
         k_fold = np.diag(self.k).tolist() if diagonal else [1.0] * n
         self._k_full = None if diagonal else self.k  # K s^r = diag(K) ∘ s^r folded into the loop
@@ -232,29 +221,23 @@ class TerminalSlidingController:
 
     def _law(self, q, v, reference: ReferencePoint) -> tuple[list[float], ...]:
         """s, q̇r, q̈r, the reaching term K s^r (its diagonal part) and q̇, as lists of floats,
-        joint by joint (the same IEEE operations as the element-wise numpy law)."""
-        p, eps = self.p, self.epsilon
-        e = pin.difference(self.robot.model, reference.q, q)  # q̃ = q − q_d
-        e_list = e.tolist()
-        powers = _magnitude_powers(e, p, eps) if p != 1.0 else (e_list, e_list)
+        joint by joint (φ, φ' by :func:`_phi`, as in :func:`terminal_power`)."""
+        p, eps, r, band = self.p, self.epsilon, self.r, self._band
+        e_list = pin.difference(self.robot.model, reference.q, q).tolist()  # q̃ = q − q_d
         v = v.tolist()
-        phi_of = self._power
-        s_out, vr_out, ar_out = [], [], []
-        for ei, pw, pm, vi, rv, ra, (al, lam, _) in zip(
-            e_list, *powers, v, reference.v.tolist(), reference.a.tolist(), self._joints
-        ):
+        s_out, vr_out, ar_out, reach = [], [], [], []
+        for ei, vi, rv, ra, (al, lam, k) in zip(e_list, v, reference.v.tolist(), reference.a.tolist(), self._joints):
             ed = vi - rv
-            phi, dphi = phi_of(ei, pw, pm)
+            phi, dphi = _phi(ei, p, eps, band)
             v_r = rv - al * ei - lam * phi
             # ε = 0 at q̃_i = 0: inf·0 on the manifold q̃_i ≡ 0 means 0, inf·q̃̇_i ≠ 0 stays inf
             term = 0.0 if ei == 0 and ed == 0 else dphi * ed
-            s_out.append(vi - v_r)
+            si = vi - v_r
+            s_out.append(si)
             vr_out.append(v_r)
             ar_out.append(ra - al * ed - lam * term)
-        # k_i sign(s_i)|s_i|^r, |s|^r by numpy's power (see _magnitude_powers)
-        r = self.r
-        mags = [abs(x) for x in s_out] if r == 1.0 else (np.abs(np.array(s_out)) ** r).tolist()
-        reach = [k * (m if si > 0 else -m if si < 0 else 0.0) for si, m, (_, _, k) in zip(s_out, mags, self._joints)]
+            m = abs(si) if r == 1.0 else abs(si) ** r  # k_i sign(s_i)|s_i|^r
+            reach.append(k * (m if si > 0 else -m if si < 0 else 0.0))
         return s_out, vr_out, ar_out, reach, v
 
     def compute(self, t: float, q, v, reference: ReferencePoint) -> np.ndarray:
@@ -267,21 +250,21 @@ class TerminalSlidingController:
         s, v_r, a_r, reach, v_list = self._law(q, v, reference)
         self.sliding_variable = s = np.array(s)
         reach = np.array(reach) if self._k_full is None else self._k_full.dot(reach)  # K s^r
-        y = None
         if self.regressor is None:
-            nominal = reference_torque(self.robot.model, self.robot.data, q, v, np.array(v_r), np.array(a_r))
+            tau = reference_torque(self.robot.model, self.robot.data, q, v, np.array(v_r), np.array(a_r)) - reach
         else:
             if self._y_lists is not None:
                 y = self._y_lists(q.tolist(), v_list, v_r, a_r)
             else:
                 y = self.regressor(q, v, np.array(v_r), np.array(a_r))
-            nominal = y.dot(self.theta0)  # ndarray.dot: the same bits as @, half the cost here
-        tau = nominal - reach
+            # Y θ0 + w = Y (θ0 − ρ Yᵀs / ‖Yᵀs‖): one product with Y for both terms
+            theta = self.theta0
+            if self.rho > 0:
+                yts = s.dot(y)  # Yᵀs
+                denom = max(math.sqrt(yts.dot(yts)), self.boundary_layer)
+                if denom > 0:
+                    theta = theta - yts * (self.rho / denom)
+            tau = y.dot(theta) - reach
         if self._linear:
             tau = tau - self.k_linear.dot(s)
-        if y is not None and self.rho > 0:
-            yts = s.dot(y)  # Yᵀs
-            denom = max(math.sqrt(yts.dot(yts)), self.boundary_layer)
-            if denom > 0:
-                tau = tau - self.rho * y.dot(yts) / denom
         return tau

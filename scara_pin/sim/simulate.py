@@ -149,6 +149,7 @@ def simulate(
     has_sliding = getattr(controller, "sliding_variable", None) is not None
     rec_s = np.empty((n, nv)) if has_sliding else None
     h = dt / substeps
+    half_h, sixth_h = 0.5 * h, h / 6.0
     bounds = bound.tolist()
     # one bound for every joint (the default): the largest error decides; q and the reference are
     # finite here (checked the tick before and on entry), so max() sees no NaN
@@ -214,10 +215,10 @@ def simulate(
         for i in range(substeps):
             ti = t + i * h
             k1 = deriv(x, ti)
-            k2 = deriv(plus(x, 0.5 * h * k1), ti + 0.5 * h)
-            k3 = deriv(plus(x, 0.5 * h * k2), ti + 0.5 * h)
+            k2 = deriv(plus(x, half_h * k1), ti + half_h)
+            k3 = deriv(plus(x, half_h * k2), ti + half_h)
             k4 = deriv(plus(x, h * k3), ti + h)
-            x = plus(x, (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4))
+            x = plus(x, sixth_h * (k1 + k4 + 2.0 * (k2 + k3)))  # (h/6)(k1 + 2 k2 + 2 k3 + k4)
         if not is_finite_vector(x):
             q, v = x[:nq], x[nq:]
             bad = ~np.isfinite(v)
