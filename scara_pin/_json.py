@@ -11,12 +11,17 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, TypeVar
 
 from .exceptions import InvalidInputError
 
+_T = TypeVar("_T")
 
-def _find_non_finite(obj: Any, path: str) -> tuple[str, float] | None:
+#: A parsed strict-JSON value: objects, arrays, strings, numbers, booleans and null.
+JSONValue = dict[str, "JSONValue"] | list["JSONValue"] | str | int | float | bool | None
+
+
+def _find_non_finite(obj: object, path: str) -> tuple[str, float] | None:
     """(path, value) of the first non-finite float in nested dicts, lists and tuples."""
     if isinstance(obj, float):
         return None if math.isfinite(obj) else (path, obj)
@@ -33,8 +38,15 @@ def _find_non_finite(obj: Any, path: str) -> tuple[str, float] | None:
     return None
 
 
-def check(obj: Any, name: str = "data") -> Any:
+def check(obj: _T, name: str = "data") -> _T:
     """Return ``obj`` unchanged, or raise if a NaN or infinite number sits in it.
+
+    Args:
+        obj: plain data: nested dicts, lists and tuples of str, int, float, bool and None.
+        name: what ``obj`` is, the root of the path in the error (e.g. ``"results.json"``).
+
+    Returns:
+        ``obj`` itself, so that a function can ``return check(data, "name")``.
 
     Raises:
         InvalidInputError: ``argument`` is the value's path, e.g. ``data['runs'][3]['rho']``.
@@ -46,7 +58,7 @@ def check(obj: Any, name: str = "data") -> Any:
     return obj
 
 
-def dumps(obj: Any, *, name: str = "data", **kwargs: Any) -> str:
+def dumps(obj: object, *, name: str = "data", **kwargs: Any) -> str:
     """``json.dumps(obj, allow_nan=False, **kwargs)``, with an error that says where.
 
     Args:
@@ -70,7 +82,18 @@ def _refuse_constant(token: str) -> float:
     raise ValueError(f"not strict JSON: {token}")
 
 
-def loads(text: str) -> Any:
-    """Parse strict JSON: ``NaN``, ``Infinity`` and ``-Infinity`` raise :class:`ValueError`
-    (what a browser's ``JSON.parse`` does)."""
+def loads(text: str) -> JSONValue:
+    """Parse strict JSON: ``NaN``, ``Infinity`` and ``-Infinity`` raise :class:`ValueError`.
+
+    That is what a browser's ``JSON.parse`` does.
+
+    Args:
+        text: a JSON document.
+
+    Returns:
+        The parsed value (dicts, lists, str, int, float, bool, None).
+
+    Raises:
+        ValueError: ``text`` is not JSON, or holds a non-finite constant.
+    """
     return json.loads(text, parse_constant=_refuse_constant)

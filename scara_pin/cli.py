@@ -17,13 +17,19 @@ import logging
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
 from .model.scara import scara_summary
 
+if TYPE_CHECKING:
+    from types import FrameType
 
-def _print_summary(summary: dict, out=None) -> None:
+    from .model.robot import Robot
+
+
+def _print_summary(summary: dict, out: TextIO | None = None) -> None:
     w = (out or sys.stdout).write
     w(f"robot {summary['robot']} ({summary['source']}), tool frame {summary['tool_frame']!r}\n\n")
     w(f"{'joint':8} {'type':14} {'lower':>8} {'upper':>8} {'vel':>6} {'effort':>7} {'armature':>9}\n")
@@ -79,7 +85,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
-def _configuration_from_cli(robot, values: Sequence[float]) -> np.ndarray:
+def _configuration_from_cli(robot: Robot, values: Sequence[float]) -> np.ndarray:
     """``--q`` values (degrees for revolute joints, metres for prismatic ones) → q [rad | m]."""
     from .exceptions import InvalidInputError
 
@@ -95,7 +101,7 @@ def _configuration_from_cli(robot, values: Sequence[float]) -> np.ndarray:
     return q
 
 
-def _exit_on_sigterm(signum, frame) -> None:
+def _exit_on_sigterm(signum: int, frame: FrameType | None) -> None:
     raise SystemExit(128 + signum)  # unwinds through `finally`, which stops the meshcat server
 
 

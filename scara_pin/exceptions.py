@@ -36,12 +36,10 @@ catches bad arguments keeps catching it.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 
-def _short(value: Any) -> str:
+def _short(value: object) -> str:
     """A compact text for a value in an error message (arrays are abbreviated)."""
     if isinstance(value, np.ndarray):
         return np.array2string(value, precision=6, threshold=12, max_line_width=120)
@@ -59,9 +57,10 @@ class InvalidInputError(ScaraPinError, ValueError):
         argument: name of the argument.
         value: the value received.
         expected: what was expected, in words.
+        detail: more about what is wrong, in words (may be empty).
     """
 
-    def __init__(self, argument: str, value: Any, expected: str, detail: str = "") -> None:
+    def __init__(self, argument: str, value: object, expected: str, detail: str = "") -> None:
         self.argument = argument
         self.value = value
         self.expected = expected
@@ -85,10 +84,13 @@ class GainError(InvalidInputError):
 
 
 class _SourcedError(ScaraPinError, ValueError):
-    """Common base of :class:`URDFError` and :class:`PhysicalConsistencyError`: a fault of one
-    element (link, joint) of a source (a file, ``"<string>"`` or ``"<parameters>"``)."""
+    """Common base of :class:`URDFError` and :class:`PhysicalConsistencyError`.
 
-    def __init__(self, source: str, element: str | None, fault: str, *, value: Any = None) -> None:
+    A fault of one element (link, joint) of a source (a file, ``"<string>"`` or
+    ``"<parameters>"``).
+    """
+
+    def __init__(self, source: str, element: str | None, fault: str, *, value: object = None) -> None:
         self.source = source
         self.element = element
         self.fault = fault
@@ -123,8 +125,10 @@ class PhysicalConsistencyError(_SourcedError):
 
 
 class URDFInertialError(URDFError, PhysicalConsistencyError):
-    """A URDF's own ``<inertial>`` is physically impossible: both a bad file and an impossible
-    body (see the module docstring)."""
+    """A URDF's own ``<inertial>`` is physically impossible.
+
+    Both a bad file and an impossible body (see the module docstring).
+    """
 
 
 class NotAScaraError(InvalidInputError):
@@ -149,7 +153,7 @@ class UnreachableTargetError(InvalidInputError):
         limit: the value of that bound [m or rad].
     """
 
-    def __init__(self, argument: str, value: Any, bound: str, limit: float, detail: str = "") -> None:
+    def __init__(self, argument: str, value: object, bound: str, limit: float, detail: str = "") -> None:
         self.bound = bound
         self.limit = limit
         super().__init__(argument, value, f"a reachable target ({bound} {limit:.6g})", detail)
@@ -173,7 +177,7 @@ class SimulationDivergedError(ScaraPinError, RuntimeError):
         reason: what was detected.
     """
 
-    def __init__(self, time: float, joint: int | None, value: Any, reason: str) -> None:
+    def __init__(self, time: float, joint: int | None, value: object, reason: str) -> None:
         self.time = time
         self.joint = joint
         self.value = value

@@ -46,7 +46,7 @@ Table 1 also bounds the distal masses. With m34 = M3 + M4, a rigid body needs
 ZZ3R ≥ (MX3R² + MY3R²) / m34 (Cauchy–Schwarz over links 3 and 4), so m34 ≥ 0.5 kg; and
 ZZ2 = ZZ2R − d3² m34 > 0, so m34 < 0.7 kg. We take M3 = 0.55 kg, M4 = 0.10 kg, M2 = 1.0 kg,
 M1 = 12.0 kg, link 4's first moments zero (the slide is on the axis) and put the rest of each
-group into the free parameters; see :data:`FREE_CHOICES` and :func:`scara_link_inertias`.
+group into the free parameters; see :data:`~scara_pin.model.parameters.FREE_CHOICES` and :func:`scara_link_inertias`.
 """
 
 from __future__ import annotations
@@ -60,8 +60,9 @@ import numpy as np
 
 from ..exceptions import InvalidInputError, PhysicalConsistencyError
 
-#: Arm lengths (Khalil–Dombre d2, d3) [m].
+#: Arm length d2 (Khalil–Dombre): joint 1 to joint 2 along x1 [m].
 D2 = 0.5
+#: Arm length d3 (Khalil–Dombre): joint 2 to joint 3 along x2 [m].
 D3 = 0.3
 #: Gravity [m/s²] (Pinocchio's default, along −z).
 GRAVITY = 9.81
@@ -84,7 +85,7 @@ EXTRA_BASE: Mapping[str, float] = {"Ia2": 0.0, "Ia3": 0.0, "M4": 0.1}
 #: Names of the eleven base parameters, Table 1's eight first, in Table 1's order.
 BASE_PARAMETER_NAMES: tuple[str, ...] = (*TABLE1, *EXTRA_BASE)
 
-#: Nominal base parameters: Table 1 plus :data:`EXTRA_BASE`.
+#: Nominal base parameters: Table 1 plus :data:`~scara_pin.model.parameters.EXTRA_BASE`.
 NOMINAL_BASE: Mapping[str, float] = {**TABLE1, **EXTRA_BASE}
 
 
@@ -117,6 +118,7 @@ class FreeChoices:
     yy_fraction: float = 0.95
 
 
+#: The free choices this package makes (the defaults of :class:`FreeChoices`).
 FREE_CHOICES = FreeChoices()
 
 
@@ -147,12 +149,22 @@ class LinkInertia:
 def check_rigid_body(
     name: str, mass: float, inertia_com: np.ndarray, *, source: str = "<parameters>", allow_massless: bool = False
 ) -> None:
-    """Raise :class:`PhysicalConsistencyError` unless (mass, inertia at COM) is a rigid body's.
+    """Raise unless (mass, inertia at COM) is a rigid body's.
 
     With ``allow_massless``, mass 0 with inertia 0 (a massless frame link, common in URDFs)
     passes. Otherwise the conditions are: mass > 0; inertia symmetric with positive eigenvalues; the eigenvalues
     satisfy the triangle inequality (each ≤ the sum of the other two), with a relative
     tolerance of 1e-12 for round-off in the file.
+
+    Args:
+        name: the link (or joint) the parameters belong to, for the error.
+        mass: [kg].
+        inertia_com: inertia tensor at the centre of mass, (3, 3) [kg·m²].
+        source: where the parameters came from: a file, ``"<string>"`` or ``"<parameters>"``.
+        allow_massless: accept mass 0 with inertia 0.
+
+    Raises:
+        ~scara_pin.exceptions.PhysicalConsistencyError: not a rigid body's (the message names ``name``).
     """
     inertia = np.asarray(inertia_com, dtype=float)
     if allow_massless and mass == 0 and np.all(inertia == 0):
@@ -268,7 +280,8 @@ def group_base_parameters(
         first_moment: (MX, MY) of links 1–4 in their joint frames, shape (4, 2) [kg·m].
         zz: inertia about each joint axis ZZ1..ZZ4 (at the joint-frame origin), shape (4,) [kg·m²].
         armature: rotor inertias Ia1..Ia4, shape (4,) [kg·m², …, kg].
-        d2, d3: arm lengths [m].
+        d2: arm length d2, joint 1 to joint 2 [m].
+        d3: arm length d3, joint 2 to joint 3 [m].
 
     Returns:
         The eleven base parameters by name, in :data:`BASE_PARAMETER_NAMES` order.
@@ -295,7 +308,11 @@ def group_base_parameters(
 
 
 def replace_free(**changes: float) -> FreeChoices:
-    """:data:`FREE_CHOICES` with some fields replaced (see :class:`FreeChoices`)."""
+    """:data:`FREE_CHOICES` with some fields replaced (see :class:`FreeChoices`).
+
+    Args:
+        **changes: new values of fields of :class:`FreeChoices`, by name [SI units].
+    """
     return dataclasses.replace(FREE_CHOICES, **changes)
 
 
@@ -305,6 +322,13 @@ def fit_free_choices(base: Mapping[str, float], free: FreeChoices = FREE_CHOICES
     Keeps ``free`` where it works; otherwise moves M3 to the middle of its admissible interval
     (M3 > (MX3R² + MY3R²)/(ZZ3R − ZZ4) from link 3, M3 + M4 < ZZ2R/d3² from link 2), makes M2
     twice the least that holds MX2 and MY2, and shrinks link 1's mass if ZZ1 needs it.
+
+    Args:
+        base: base parameters by name; missing names take their nominal value.
+        free: the free choices to start from.
+
+    Returns:
+        ``free`` itself if it works, else a copy with ``m1``, ``m2``, ``m3`` changed.
 
     Raises:
         PhysicalConsistencyError: no M3 exists, i.e. (MX3R² + MY3R²)/ZZ3R ≥ ZZ2R/d3² − M4: these
@@ -374,7 +398,15 @@ class Payload:
 
 
 def perturb(base: Mapping[str, float], fractions: Mapping[str, float]) -> dict[str, float]:
-    """Base parameters with some scaled: value · (1 + fraction) (e.g. {"ZZ1R": 0.35})."""
+    """Base parameters with some scaled: value · (1 + fraction) (e.g. {"ZZ1R": 0.35}).
+
+    Args:
+        base: base parameters by name [SI units of each].
+        fractions: relative changes by name, each finite and > −1.
+
+    Raises:
+        InvalidInputError: a name not in ``base``, or a fraction not finite or ≤ −1.
+    """
     out = dict(base)
     for key, frac in fractions.items():
         if key not in out:

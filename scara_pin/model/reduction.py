@@ -23,11 +23,12 @@ W (N nv × n), and reduces it with :func:`column_basis`:
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector
 from ..exceptions import InvalidInputError
@@ -38,7 +39,9 @@ from .robot import Robot
 DEFAULT_TOLERANCE = 1e-8
 
 
-def column_basis(a, tolerance: float = DEFAULT_TOLERANCE) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def column_basis(
+    a: ArrayLike, tolerance: float = DEFAULT_TOLERANCE
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The lexicographically first basis of a matrix's columns, and the others in it.
 
     The rank comes from scipy's pivoted QR, A P = Q R (``scipy.linalg.qr`` with
@@ -151,8 +154,11 @@ class BaseParameters:
 
     @property
     def gap(self) -> tuple[float, float]:
-        """(weakest independent, strongest dependent), relative to |R_11|: the narrower of the
-        pivoted QR's gap (|R_rr|, |R_r+1,r+1|) and the ordered selection's (``residuals``)."""
+        """(weakest independent, strongest dependent), relative to |R_11|.
+
+        The narrower of the pivoted QR's gap (|R_rr|, |R_r+1,r+1|) and the ordered selection's
+        (``residuals``).
+        """
         n, r = len(self.standard_names), self.rank
         dependent_mask = np.ones(n, dtype=bool)
         dependent_mask[list(self.independent)] = False
@@ -166,16 +172,30 @@ class BaseParameters:
         )
         return weakest, dependent
 
-    def regressor(self, y_standard) -> np.ndarray:
-        """Y_base = Y R, (nv, r), from a standard regressor Y (nv, n) (or stacked (N, n))."""
+    def regressor(self, y_standard: ArrayLike) -> np.ndarray:
+        """Y_base = Y R, (nv, r), from a standard regressor Y (nv, n) (or stacked (N, n)).
+
+        Args:
+            y_standard: the standard regressor Y, (nv, n) or stacked (N, n).
+
+        Returns:
+            Y_base = Y R, (nv, r) or (N, r).
+        """
         y = as_array("y_standard", y_standard, (None, len(self.standard_names)))
         return y @ self.regressor_map
 
-    def parameters(self, standard) -> np.ndarray:
-        """θ = β π, (r,), from standard parameters π (n,) [SI units of each entry]."""
+    def parameters(self, standard: ArrayLike) -> np.ndarray:
+        """θ = β π, (r,), from standard parameters π (n,) [SI units of each entry].
+
+        Args:
+            standard: the standard parameters π, (n,), in ``standard_names`` order.
+
+        Returns:
+            The base parameters θ = β π, (r,), in ``names`` order.
+        """
         return self.grouping @ as_vector("standard", standard, len(self.standard_names))
 
-    def expressed_in(self, grouping, names: Sequence[str], *, rtol: float = 1e-9) -> BaseParameters:
+    def expressed_in(self, grouping: ArrayLike, names: Sequence[str], *, rtol: float = 1e-9) -> BaseParameters:
         """The same reduction in another basis θ' = β' π (e.g. a closed-form grouping).
 
         β' must describe the same base parameters: β' = T β for an invertible T (then
@@ -235,9 +255,19 @@ class BaseParameters:
 
 
 def random_sample(robot: Robot, gen: np.random.Generator) -> tuple[np.ndarray, ...]:
-    """(q, q̇, q̇r, q̈r): q uniform within finite limits (scalar joints) or from the Lie group
-    (pin.integrate of a N(0, 1) tangent from the neutral configuration, then normalised),
-    velocities and accelerations N(0, 1) [SI]."""
+    """A random state (q, q̇, q̇r, q̈r) for the reduction's samples.
+
+    q is uniform within finite limits (scalar joints) or from the Lie group (pin.integrate of
+    a N(0, 1) tangent from the neutral configuration, then normalised); the velocities and
+    accelerations are N(0, 1) [SI].
+
+    Args:
+        robot: the robot.
+        gen: the numpy generator the samples are drawn from (advanced in place).
+
+    Returns:
+        (q, v, v_ref, a_ref): q (nq,) [rad | m], the others (nv,) [rad/s | m/s, rad/s² | m/s²].
+    """
     model = robot.model
     q = pin.integrate(model, pin.neutral(model), gen.standard_normal(model.nv))
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
@@ -331,12 +361,15 @@ def base_parameters(
     )
 
 
-def identify(y_base, tau) -> np.ndarray:
+def identify(y_base: ArrayLike, tau: ArrayLike) -> np.ndarray:
     """Least-squares base parameters from stacked samples: θ̂ = argmin Σ ‖Y_k θ − τ_k‖².
 
     Args:
         y_base: base regressors, (N, nv, r) or stacked (N·nv, r).
         tau: measured torques, (N, nv) or (N·nv,) [N·m | N].
+
+    Returns:
+        θ̂, (r,), in the columns' order of ``y_base``.
 
     Raises:
         InvalidInputError: mismatched sizes, or a rank-deficient stack (the samples do not
@@ -351,7 +384,9 @@ def identify(y_base, tau) -> np.ndarray:
     return theta
 
 
-def base_regressor_function(robot: Robot, base: BaseParameters | None = None):
+def base_regressor_function(
+    robot: Robot, base: BaseParameters | None = None
+) -> tuple[Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray], np.ndarray]:
     """A Slotine–Li base regressor for any robot, ready for the terminal sliding controller.
 
     Args:
@@ -365,7 +400,7 @@ def base_regressor_function(robot: Robot, base: BaseParameters | None = None):
     base = base_parameters(robot) if base is None else base
     theta0 = base.parameters(standard_parameters(robot))
 
-    def regressor(q, v, v_ref, a_ref) -> np.ndarray:
+    def regressor(q: np.ndarray, v: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray) -> np.ndarray:
         return base.regressor(slotine_li_regressor(robot, q, v, v_ref, a_ref))
 
     return regressor, theta0

@@ -90,8 +90,16 @@ class Robot:
         return [self.model.names[i] for i in range(1, self.model.njoints) if self.model.nvs[i] > 0]
 
     def copy(self, *, name: str | None = None) -> Robot:
-        """An independent copy (own model and data), e.g. a plant to perturb; its
-        ``parameters`` follow its own model."""
+        """An independent copy (own model and data), e.g. a plant to perturb.
+
+        Its ``parameters`` follow its own model.
+
+        Args:
+            name: the copy's name (default: this robot's).
+
+        Returns:
+            A new :class:`Robot` sharing nothing mutable with this one.
+        """
         model = self.model.copy()
         return Robot(
             name=name or self.name,
@@ -133,8 +141,11 @@ def load_urdf(
         armature: rotor inertias, shape (nv,) [kg·m² for revolute, kg for prismatic joints];
             URDF has no tag for them, so they are set on ``model.armature``. Default zeros.
         name: the robot's name (default: the URDF's).
-        check: parse with yourdfpy and check the file first (see :func:`check_urdf`).
+        check: parse with yourdfpy and check the file first (see :func:`~scara_pin.model.urdf_check.check_urdf`).
         parameters_fn: derives ``Robot.parameters`` from the robot (default: none).
+
+    Returns:
+        The robot, its model built by Pinocchio.
 
     Raises:
         URDFError: the file is malformed; URDFInertialError (also a PhysicalConsistencyError)
@@ -156,8 +167,34 @@ def load_urdf(
     return finish_robot(model, str(path), tool_frame, package_dirs, armature, name, parameters_fn)
 
 
-def finish_robot(model, source, tool_frame, package_dirs, armature, name, parameters_fn) -> Robot:
-    """A :class:`Robot` from a built Pinocchio model: armature set, tool frame checked."""
+def finish_robot(
+    model: pin.Model,
+    source: str,
+    tool_frame: str | None,
+    package_dirs: Sequence[str | os.PathLike[str]],
+    armature: Sequence[float] | np.ndarray | None,
+    name: str | None,
+    parameters_fn: ParametersFn | None,
+) -> Robot:
+    """A :class:`Robot` from a built Pinocchio model: armature set, tool frame checked.
+
+    Args:
+        model: the Pinocchio model (its ``armature`` is set in place).
+        source: the URDF path, or ``"<string>"``.
+        tool_frame: the frame used as the tool; None for the last frame of the model.
+        package_dirs: where ``package://`` meshes are looked up (only for visualisation).
+        armature: rotor inertias, shape (nv,) [kg·m² for revolute, kg for prismatic joints],
+            or None to keep the model's.
+        name: the robot's name (default: the model's).
+        parameters_fn: derives ``Robot.parameters`` from the robot, or None.
+
+    Returns:
+        The robot, with a fresh ``data`` for ``model``.
+
+    Raises:
+        InvalidInputError: wrong armature shape, a negative rotor inertia, or an unknown
+            tool frame.
+    """
     if armature is not None:
         arm = as_vector("armature", armature, model.nv)
         if np.any(arm < 0):
@@ -186,6 +223,17 @@ def load_example_robot(name: str, *, tool_frame: str | None = None) -> Robot:
 
     Loaded through :func:`load_urdf` from the package's URDF, with a free-flyer base where the
     package declares one.
+
+    Args:
+        name: the robot's name in example-robot-data's ``ROBOTS``.
+        tool_frame: the frame used as the tool; default the last frame of the model.
+
+    Returns:
+        The robot, named ``name``.
+
+    Raises:
+        MissingDependencyError: example-robot-data is not installed (extra ``examples``).
+        InvalidInputError: ``name`` is not one of example-robot-data's robots.
     """
     ROBOTS = require("example_robot_data.robots_loader", "examples", purpose="load_example_robot").ROBOTS
 

@@ -39,7 +39,7 @@ def load_scara(path: str | os.PathLike[str] | None = None) -> Robot:
             copy); it must have the SCARA's structure.
 
     Returns:
-        A :class:`Robot` named ``"scara"`` with tool frame ``"tool"`` whose ``parameters`` are
+        A :class:`~scara_pin.model.robot.Robot` named ``"scara"`` with tool frame ``"tool"`` whose ``parameters`` are
         the base parameters of its model (:func:`scara_base_parameters`, recomputed at each
         access).
 
@@ -55,16 +55,32 @@ def load_scara(path: str | os.PathLike[str] | None = None) -> Robot:
 
 
 def load_scara_from_xml(xml: str, *, armature: Sequence[float] | np.ndarray | None = None) -> Robot:
-    """Like :func:`load_scara` from URDF text (checked the same way)."""
+    """Like :func:`load_scara` from URDF text (checked the same way).
+
+    Args:
+        xml: the URDF text.
+        armature: rotor inertias (Ia1, Ia2, Ia3, Ia4), shape (4,) [kg·m², kg·m², kg·m², kg];
+            default the model's (zeros: URDF has no tag for them).
+
+    Returns:
+        The SCARA :class:`~scara_pin.model.robot.Robot`, ``source`` ``"<string>"``.
+
+    Raises:
+        URDFError: the text is malformed (see :func:`~scara_pin.model.urdf_check.check_urdf`).
+        NotAScaraError: the URDF describes another robot.
+    """
     check_urdf(xml=xml)
     model = pin.buildModelFromXML(xml)
     return _as_scara(model, "<string>", armature)
 
 
-def _as_scara(model: pin.Model, source: str, armature) -> Robot:
-    """The SCARA Robot from a built model: its structure checked first (so another robot's
-    model says "not a SCARA" rather than failing on the armature's shape or the tool frame),
-    then armature, tool frame and the base parameters attached."""
+def _as_scara(model: pin.Model, source: str, armature: Sequence[float] | np.ndarray | None) -> Robot:
+    """The SCARA Robot from a built model.
+
+    Its structure is checked first (so another robot's model says "not a SCARA" rather than
+    failing on the armature's shape or the tool frame), then armature, tool frame and the base
+    parameters are attached.
+    """
     scara_geometry(finish_robot(model, source, None, (), None, "scara", None))
     return finish_robot(model, source, "tool", (), armature, "scara", scara_base_parameters)
 
@@ -77,6 +93,12 @@ def scara_geometry(robot: Robot) -> tuple[float, float]:
 
     Structure: four joints RZ, RZ, RZ, PZ in a chain, joint frames not rotated, joint j + 1 on
     the x axis of joint j (j = 1, 2), joint 4 on the axis of joint 3.
+
+    Args:
+        robot: the robot to recognise.
+
+    Returns:
+        (d2, d3): the distances joint 1 → joint 2 and joint 2 → joint 3 along x [m].
 
     Raises:
         NotAScaraError: the model lacks that structure; the message says what it has instead.
@@ -116,6 +138,13 @@ def scara_base_parameters(robot: Robot) -> dict[str, float]:
     (see :mod:`scara_pin.model.parameters`). Units: kg·m² (ZZ*R, Ia2, Ia3), kg·m (MX*R, MY*R), kg
     (Ia4, M4).
 
+    Args:
+        robot: a robot with the SCARA's structure.
+
+    Returns:
+        The eleven base parameters by name, in
+        :data:`~scara_pin.model.parameters.BASE_PARAMETER_NAMES` order.
+
     Raises:
         NotAScaraError: the model is not a SCARA (see :func:`scara_geometry`).
     """
@@ -129,8 +158,14 @@ def scara_base_parameters(robot: Robot) -> dict[str, float]:
 
 
 def scara_summary() -> dict:
-    """The SCARA model's summary as plain data (joints, limits, base parameters, M(0), G(0)),
-    strict-JSON clean (no NaN or infinity; :func:`scara_pin._json.check`)."""
+    """The SCARA model's summary as plain data (joints, limits, base parameters, M(0), G(0)).
+
+    Strict-JSON clean: no NaN or infinity (checked before returning).
+
+    Returns:
+        ``{"robot", "source", "tool_frame", "joints", "base_parameters", "table1", "M(q=0)",
+        "G(q=0)"}``; joint limits in [rad | m], M(0) in [kg·m², kg·m, kg], G(0) in [N·m, N].
+    """
     robot = load_scara()
     model = robot.model
     q0 = np.zeros(robot.nq)

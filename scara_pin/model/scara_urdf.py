@@ -1,7 +1,7 @@
 """Generate ``urdf/scara.urdf`` from the parameter tables.
 
 Run ``scara-pin urdf`` (or ``make urdf``) to rewrite the committed file (``--check`` only compares).
-A test asserts the committed file equals :func:`scara_urdf_xml` ().
+A test asserts the committed file equals :func:`scara_urdf_xml`.
 
 Frames (Khalil–Dombre geometry, z up): joint 1 on the base column at height 0.45 m; joint 2 at
 d2 = 0.5 m from joint 1 along x1 and joint 3 at d3 = 0.3 m from joint 2 along x2 (each a few cm
@@ -14,14 +14,14 @@ end of the 0.25 m slide. At q = 0 the arm is stretched along the base x axis and
 from __future__ import annotations
 
 import importlib.resources
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
+import numpy as np
 from lxml import etree
 
 from .parameters import D2, D3, FREE_CHOICES, FreeChoices, scara_link_inertias
 
-#: Where the committed URDF lives, relative to the repository root.
 #: File name of the SCARA URDF in the package data ``scara_pin.urdf`` (the repository's ``urdf/``).
 URDF_NAME = "scara.urdf"
 
@@ -41,7 +41,8 @@ JOINT_ORIGINS: Mapping[str, tuple[float, float, float]] = {
     "joint4": (0.0, 0.0, 0.0),
 }
 
-TOOL_OFFSET_Z = -0.25  # tool frame below the joint-4 frame [m] (= -slide length)
+#: Height of the tool frame in the joint-4 frame [m] (below it: minus the slide's length).
+TOOL_OFFSET_Z = -0.25
 
 
 #: The comments above ``<robot>`` in the generated file.
@@ -64,15 +65,17 @@ def _f(x: float) -> str:
     return repr(float(x)) if x != 0 else "0"
 
 
-def _vec(v) -> str:
+def _vec(v: Iterable[float]) -> str:
     return " ".join(_f(x) for x in v)
 
 
-def _origin(parent, xyz, rpy=(0.0, 0.0, 0.0)) -> None:
+def _origin(parent: etree._Element, xyz: Sequence[float], rpy: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
     etree.SubElement(parent, "origin", xyz=_vec(xyz), rpy=_vec(rpy))
 
 
-def _inertial(parent, mass: float, com, inertia) -> None:
+def _inertial(
+    parent: etree._Element, mass: float, com: Sequence[float], inertia: Sequence[Sequence[float]] | np.ndarray
+) -> None:
     """``<inertial>``: mass [kg] at ``com`` [m], inertia (3, 3) at the COM [kg·m²]."""
     el = etree.SubElement(parent, "inertial")
     _origin(el, com)
@@ -90,7 +93,7 @@ def _inertial(parent, mass: float, com, inertia) -> None:
     )
 
 
-def _visual(parent, shape: tuple[str, dict[str, str]], xyz, material: str) -> None:
+def _visual(parent: etree._Element, shape: tuple[str, dict[str, str]], xyz: Sequence[float], material: str) -> None:
     el = etree.SubElement(parent, "visual")
     _origin(el, xyz)
     geometry = etree.SubElement(el, "geometry")
@@ -98,11 +101,11 @@ def _visual(parent, shape: tuple[str, dict[str, str]], xyz, material: str) -> No
     etree.SubElement(el, "material", name=material)
 
 
-def _box(x, y, z) -> tuple[str, dict[str, str]]:
+def _box(x: float, y: float, z: float) -> tuple[str, dict[str, str]]:
     return "box", {"size": _vec((x, y, z))}
 
 
-def _cyl(r, length) -> tuple[str, dict[str, str]]:
+def _cyl(r: float, length: float) -> tuple[str, dict[str, str]]:
     return "cylinder", {"radius": _f(r), "length": _f(length)}
 
 
@@ -116,6 +119,14 @@ def scara_urdf_xml(base: Mapping[str, float] | None = None, free: FreeChoices = 
     Args:
         base: base parameters by name (defaults: Table 1 and the documented extras).
         free: the standard parameters Table 1 leaves free.
+
+    Returns:
+        The URDF text, with an XML declaration and the :data:`HEADER_COMMENTS`.
+
+    Raises:
+        InvalidInputError: an unknown name or a non-finite value in ``base``.
+        PhysicalConsistencyError: the base parameters admit no rigid bodies with these free
+            choices (see :func:`~scara_pin.model.parameters.scara_link_inertias`).
     """
     links, _armature = scara_link_inertias(base, free)
     l1, l2, l3, l4 = links
@@ -182,7 +193,10 @@ def packaged_urdf_path() -> Path:
     """Path of the installed ``scara.urdf`` (package data of ``scara_pin.urdf``).
 
     In a source checkout (editable install) this is ``urdf/scara.urdf`` of the repository, the
-    file :func:`main` regenerates.
+    file ``scara-pin urdf`` (:func:`scara_pin.cli.main`) regenerates.
+
+    Returns:
+        The path of the packaged file.
 
     Raises:
         FileNotFoundError: the package data is missing (a broken install).

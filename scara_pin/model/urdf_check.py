@@ -5,15 +5,18 @@ from __future__ import annotations
 import io
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..exceptions import InvalidInputError, PhysicalConsistencyError, URDFError, URDFInertialError
 from .parameters import check_rigid_body
 
+if TYPE_CHECKING:
+    import yourdfpy
 
-def check_urdf(path: str | os.PathLike[str] | None = None, *, xml: str | None = None) -> Any:
+
+def check_urdf(path: str | os.PathLike[str] | None = None, *, xml: str | None = None) -> yourdfpy.URDF:
     """Parse a URDF with yourdfpy and check it; return the ``yourdfpy.URDF``.
 
     Checks: well-formed XML with a ``<robot>``; every joint names an existing parent and child
@@ -25,6 +28,9 @@ def check_urdf(path: str | os.PathLike[str] | None = None, *, xml: str | None = 
     Args:
         path: the file. Exactly one of ``path`` and ``xml`` is given.
         xml: the URDF text.
+
+    Returns:
+        The parsed ``yourdfpy.URDF`` (no scene graph, no meshes loaded).
 
     Raises:
         URDFError: malformed file; the message names the link or joint and the fault.
