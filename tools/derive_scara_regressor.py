@@ -63,7 +63,8 @@ def derive(d2: sp.Expr | float | None = None, d3: sp.Expr | float | None = None)
     """The SCARA's Slotine–Li regressor in base parameters.
 
     Args:
-        d2, d3: arm lengths [m]; symbols ``d2``, ``d3`` when None.
+        d2: arm length d2, joint 1 to joint 2 [m]; the symbol ``d2`` when None.
+        d3: arm length d3, joint 2 to joint 3 [m]; the symbol ``d3`` when None.
 
     Returns:
         A dict with the symbols (``q``, ``dq``, ``dqr``, ``ddqr`` (4 each), ``theta`` (11,

@@ -324,10 +324,10 @@ class Hold(_PathMethods):
         return _shape(x, np.zeros((n, 4)), np.zeros((n, 4)), single)
 
 
-#: The paper's circle (20 mm, 2 rad/s, 3 s) around :data:`WORKSPACE_CENTRE`.
+#: The paper's circle (20 mm, 2 rad/s, 3 s) around :data:`~scara_pin.control.paths.WORKSPACE_CENTRE`.
 PAPER_CIRCLE = Circle()
 #: The paper's line with a 55° change of direction (0.024 m/s, 3 s, corner at 1.5 s at
-#: :data:`WORKSPACE_CENTRE`).
+#: :data:`~scara_pin.control.paths.WORKSPACE_CENTRE`).
 PAPER_POLYLINE = Polyline()
-#: The regulation pose of the disturbance experiment: :data:`WORKSPACE_CENTRE`.
+#: The regulation pose of the disturbance experiment: :data:`~scara_pin.control.paths.WORKSPACE_CENTRE`.
 PAPER_HOLD = Hold()

@@ -13,14 +13,13 @@ import math
 import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from ..exceptions import InvalidInputError
 
 
-def _finite(name: str, value: Any, expected: str, *, nonnegative: bool) -> float:
+def _finite(name: str, value: object, expected: str, *, nonnegative: bool) -> float:
     """``value`` as a float, or InvalidInputError unless it is a finite real (≥ 0 if asked)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InvalidInputError(name, value, expected)
@@ -30,14 +29,14 @@ def _finite(name: str, value: Any, expected: str, *, nonnegative: bool) -> float
     return x
 
 
-def _index(name: str, value: Any, expected: str) -> int:
+def _index(name: str, value: object, expected: str) -> int:
     """``value`` as an int, or InvalidInputError unless it is an integer ≥ 0 (bool refused)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
         raise InvalidInputError(name, value, expected)
     return int(value)
 
 
-def _std(name: str, value: Any) -> float | tuple[float, ...]:
+def _std(name: str, value: object) -> float | tuple[float, ...]:
     """A standard deviation: a finite scalar ≥ 0 (→ float) or a 1-D sequence of them (→ tuple)."""
     expected = "a finite standard deviation ≥ 0, scalar or 1-D"
     try:

@@ -60,8 +60,24 @@ def scara_plant(
 
 
 def perturbed_plant(nominal: Robot, fractions: Mapping[str, float], *, name: str = "plant") -> Robot:
-    """A plant whose base parameters are the nominal ones (those of ``nominal``'s model, see
-    :func:`~scara_pin.model.scara.scara_base_parameters`) scaled by (1 + fraction)."""
+    """A plant whose base parameters are the nominal ones scaled by (1 + fraction).
+
+    The nominal ones are those of ``nominal``'s model (see
+    :func:`~scara_pin.model.scara.scara_base_parameters`).
+
+    Args:
+        nominal: the controller's nominal SCARA (not modified).
+        fractions: relative changes of base parameters by name, each > −1
+            (e.g. ``{"ZZ1R": 0.35}``).
+        name: the plant's name.
+
+    Returns:
+        A new SCARA :class:`~scara_pin.model.robot.Robot`.
+
+    Raises:
+        InvalidInputError: an unknown name or a fraction ≤ −1.
+        PhysicalConsistencyError: no rigid SCARA has the perturbed base parameters.
+    """
     return scara_plant(nominal, perturb(scara_base_parameters(nominal), fractions), name=name)
 
 
@@ -74,8 +90,18 @@ def random_plants(
     seed: int = 0,
     max_tries: int = 100,
 ) -> list[tuple[dict[str, float], Robot]]:
-    """``count`` plants with each named base parameter off by a uniform fraction in
-    [−max_fraction, max_fraction]; draws that no rigid SCARA realises are redrawn.
+    """``count`` plants, each named base parameter off by a uniform fraction.
+
+    The fractions are drawn in [−max_fraction, max_fraction]; draws that no rigid SCARA
+    realises are redrawn.
+
+    Args:
+        nominal: the controller's nominal SCARA (not modified).
+        count: number of plants, ≥ 0.
+        max_fraction: bound of the relative changes, in [0, 1).
+        names: the base parameters to perturb (default Table 1's eight).
+        seed: seed of the numpy generator.
+        max_tries: draws allowed per plant before giving up.
 
     Returns:
         (fractions, plant) pairs, reproducible for a given seed.

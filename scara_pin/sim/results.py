@@ -48,7 +48,7 @@ class SimulationResult:
 
     @property
     def joint_error(self) -> np.ndarray:
-        """q − q_ref, (N, nv) [rad | m] (plain difference: valid for nq = nv robots)."""
+        """Joint error q − q_ref, (N, nv) [rad | m] (plain difference: valid for nq = nv robots)."""
         return self.q - self.q_ref
 
     @property

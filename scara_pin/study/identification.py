@@ -51,10 +51,11 @@ def identify_scara(
             parameter, e.g. a :class:`~scara_pin.control.references.JointSine` reference).
         torque_noise_std: white noise added to the torques before the fit [N·m | N]
             (scalar or (4,)), seeded by ``seed``.
+        seed: seed of the numpy generator of the torque noise.
         start: ignore the samples before this time [s] (e.g. a start-up transient).
 
     Returns:
-        The base parameters by name (:data:`scara_pin.sr.COLUMNS`).
+        The base parameters by name (:data:`scara_pin.model.scara_regressor.COLUMNS`).
 
     Raises:
         InvalidInputError: the run does not excite every base parameter (rank-deficient).

@@ -52,7 +52,12 @@ def run_all(
     """Run and score ``scenarios`` (default :func:`~scara_pin.study.scenarios.paper_scenarios`).
 
     Args:
+        scenarios: the scenarios to run, in order.
+        nominal: the controller's nominal SCARA (default :func:`~scara_pin.model.scara.load_scara`).
         progress: wraps the iteration (e.g. ``tqdm.tqdm``) to show progress.
+
+    Returns:
+        One :class:`Record` per scenario, in order.
     """
     nominal = nominal or load_scara()
     scenarios = list(paper_scenarios() if scenarios is None else scenarios)
@@ -107,8 +112,11 @@ def render_table(records: Sequence[Record]) -> str:
 
 
 def _figure(key: str, value: float | None, reason: str) -> dict:
-    """``{key: value}``, or ``{key: None, key + "_reason": reason}`` when the figure does not
-    exist (``value`` None). A NaN stays, for :func:`results_json`'s check to refuse."""
+    """``{key: value}``, or ``{key: None, key + "_reason": reason}`` when there is no figure.
+
+    The figure does not exist when ``value`` is None. A NaN stays, for :func:`results_json`'s
+    check to refuse.
+    """
     if value is None:
         return {key: None, f"{key}_reason": reason}
     return {key: float(value)}
@@ -182,9 +190,17 @@ def results_json(records: Sequence[Record]) -> dict:
 
 
 def results_json_text(records: Sequence[Record]) -> str:
-    """The text of ``results.json``: :func:`results_json` as strict JSON, indented, with a
-    final newline; a NaN or infinity that slipped in raises
-    :class:`~scara_pin.exceptions.InvalidInputError` naming its place."""
+    """The text of ``results.json``: :func:`results_json` as strict JSON, indented.
+
+    Args:
+        records: the scored runs (:func:`run_all`).
+
+    Returns:
+        The JSON text, with a final newline.
+
+    Raises:
+        ~scara_pin.exceptions.InvalidInputError: a NaN or infinity slipped in; names its place.
+    """
     return strict_json.dumps(results_json(records), name="results.json", indent=2) + "\n"
 
 

@@ -180,7 +180,7 @@ class Scenario:
         return tuple(PAPER_RESULTS[self.experiment])
 
 
-def _pair(experiment: str, variant: str, **kw) -> list[Scenario]:
+def _pair(experiment: str, variant: str, **kw: Any) -> list[Scenario]:
     return [Scenario(experiment=experiment, controller=c, variant=variant, **kw) for c in ("CTC", "TSM")]
 
 
@@ -229,8 +229,22 @@ def parameter_error_norm(nominal: Robot, plant: Robot) -> float:
     return float(np.linalg.norm(sr.theta(nominal.parameters) - sr.theta(plant.parameters)))
 
 
-def make_controller(nominal: Robot, scenario: Scenario, plant: Robot | None = None):
-    """The scenario's controller on the nominal model (the paper's gains)."""
+def make_controller(
+    nominal: Robot, scenario: Scenario, plant: Robot | None = None
+) -> ComputedTorqueController | TerminalSlidingController:
+    """The scenario's controller on the nominal model (the paper's gains).
+
+    Args:
+        nominal: the controller's nominal SCARA.
+        scenario: the scenario; its ``controller`` and ``rho`` choose the law and ρ.
+        plant: the scenario's plant, for ρ = ‖θ0 − θ‖ (``RhoChoice.BOUND``); default
+            :func:`make_plant` (nominal, scenario).
+
+    Returns:
+        A :class:`~scara_pin.control.computed_torque.ComputedTorqueController` (``"CTC"``) or
+        a :class:`~scara_pin.control.terminal_sliding.TerminalSlidingController` (``"TSM"``,
+        ``"TSM-printed"``, ``"GFTSM"``), its ``name`` the scenario's controller.
+    """
     if scenario.controller == "CTC":
         return ComputedTorqueController(nominal, dt=scenario.dt)
     if scenario.rho is RhoChoice.PAPER:
@@ -250,8 +264,19 @@ def make_controller(nominal: Robot, scenario: Scenario, plant: Robot | None = No
 
 
 def initial_state(nominal: Robot, scenario: Scenario, reference: Callable) -> tuple[np.ndarray, np.ndarray]:
-    """(q0, q̇0): the tool ``start_offset`` outward of the path's start, with the path's joint
-    velocity (or at rest)."""
+    """The initial state (q0, q̇0) of a scenario's run.
+
+    The tool starts ``start_offset`` outward of the path's start, with the path's joint
+    velocity (or at rest, unless ``start_moving``).
+
+    Args:
+        nominal: the controller's nominal SCARA (for the inverse kinematics).
+        scenario: the scenario.
+        reference: the joint reference, ``reference(t)`` → (q_d, q̇_d, q̈_d), each (4,).
+
+    Returns:
+        (q0, v0), each (4,) [rad | m], [rad/s | m/s].
+    """
     q_d, v_d, _ = reference(0.0)
     if scenario.start_offset == 0:
         q0 = np.array(q_d, dtype=float)
@@ -300,8 +325,16 @@ def score(scenario: Scenario, result: SimulationResult) -> dict[str, float]:
     return out
 
 
-def with_changes(scenario: Scenario, **changes) -> Scenario:
-    """A variant of a scenario (``dataclasses.replace``)."""
+def with_changes(scenario: Scenario, **changes: Any) -> Scenario:
+    """A variant of a scenario (``dataclasses.replace``).
+
+    Args:
+        scenario: the scenario to vary.
+        **changes: new values of fields of :class:`Scenario`, by name (checked again).
+
+    Returns:
+        A new :class:`Scenario`.
+    """
     return dataclasses.replace(scenario, **changes)
 
 

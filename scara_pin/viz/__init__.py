@@ -1,5 +1,7 @@
-"""Looking at results. Nothing here is imported by ``import scara_pin``, and each module imports
-its optional dependency when first used (a missing one raises
+"""Looking at results.
+
+Nothing here is imported by ``import scara_pin``, and each module imports its optional
+dependency when first used (a missing one raises
 :class:`~scara_pin.exceptions.MissingDependencyError` naming the extra to install):
 
 - :mod:`~scara_pin.viz.plots`: matplotlib plots of simulation results (extra ``plots``);

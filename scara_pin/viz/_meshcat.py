@@ -14,7 +14,10 @@ _PURPOSE = "the meshcat viewer"
 
 
 def import_meshcat() -> ModuleType:
-    """meshcat with the submodules the viewer uses, and Pinocchio's MeshcatVisualizer.
+    """Import meshcat with the submodules the viewer uses, and Pinocchio's MeshcatVisualizer.
+
+    Returns:
+        The ``meshcat`` package.
 
     Raises:
         MissingDependencyError: meshcat is not installed (``pip install 'scara-pin[viz]'``).
@@ -31,5 +34,15 @@ def import_meshcat() -> ModuleType:
 
 
 def import_module(name: str) -> ModuleType:
-    """One of meshcat's own dependencies (``umsgpack``, ``zmq``), installed with the extra ``viz``."""
+    """One of meshcat's own dependencies (``umsgpack``, ``zmq``), installed with the extra ``viz``.
+
+    Args:
+        name: the module's name.
+
+    Returns:
+        The imported module.
+
+    Raises:
+        MissingDependencyError: the module is not installed (``pip install 'scara-pin[viz]'``).
+    """
     return require(name, "viz", purpose=_PURPOSE)

@@ -12,14 +12,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector
 from ..exceptions import InvalidInputError, ShapeError
 from ._meshcat import SCENE_ROOT
+
+if TYPE_CHECKING:
+    import meshcat
 
 #: Vertical field of view of the viewer's camera [deg] (meshcat's default, 75°, distorts a close arm).
 CAMERA_FOV = 40.0
@@ -28,7 +32,7 @@ CAMERA_DIRECTION = (0.6, -1.0, 0.6)
 
 
 def camera_pose(
-    points: Any, *, direction: Sequence[float] = CAMERA_DIRECTION, fill: float = 0.85
+    points: ArrayLike, *, direction: Sequence[float] = CAMERA_DIRECTION, fill: float = 0.85
 ) -> tuple[np.ndarray, np.ndarray]:
     """A camera target and position that frame ``points``: all in view, centred, filling it.
 
@@ -92,7 +96,7 @@ def camera_pose(
     return target, target + distance * d
 
 
-def aim(vis: Any, target: Any, position: Any) -> tuple[np.ndarray, np.ndarray]:
+def aim(vis: meshcat.Visualizer, target: ArrayLike, position: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Aim the camera of the meshcat scene ``vis`` at ``target`` from ``position``, each (3,) [m].
 
     The scene moves instead of the camera's orbit point (see the module docstring):
@@ -125,7 +129,9 @@ def aim(vis: Any, target: Any, position: Any) -> tuple[np.ndarray, np.ndarray]:
     return target.copy(), position.copy()
 
 
-def scene_points(robot_model: Any, visual_model: Any, q: np.ndarray, extra: Sequence[np.ndarray] = ()) -> np.ndarray:
+def scene_points(
+    robot_model: pin.Model, visual_model: pin.GeometryModel, q: np.ndarray, extra: Sequence[np.ndarray] = ()
+) -> np.ndarray:
     """Points to keep in view: the visual geometries' bounding-box corners over (≤ 40 of) ``q``.
 
     Args:

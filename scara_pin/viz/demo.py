@@ -18,7 +18,7 @@ from .motion import tool_path
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class DemoResult:
-    """A stand-in for a simulation result (the attributes :func:`show_result` reads).
+    """A stand-in for a simulation result (the attributes :func:`~scara_pin.viz.viewer.show_result` reads).
 
     Attributes:
         t: times, (N,) [s].

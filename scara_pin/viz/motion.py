@@ -13,15 +13,19 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._validation import as_array
 from ..exceptions import InvalidInputError, ShapeError
 from ..model.robot import Robot
 from ._meshcat import SCENE_ROOT, import_meshcat
+
+if TYPE_CHECKING:
+    import meshcat
 
 #: Colour of the desired tool path (green), as 0xRRGGBB.
 DESIRED_COLOR = 0x00B050
@@ -29,8 +33,22 @@ DESIRED_COLOR = 0x00B050
 EXECUTED_COLOR = 0xE0007A
 
 
-def validate_motion(t: Any, q: Any, nq: int) -> tuple[np.ndarray, np.ndarray]:
-    """Validated (t, q): t (N,) [s] strictly increasing, q (N, nq) [rad | m], N ≥ 1, all finite."""
+def validate_motion(t: ArrayLike, q: ArrayLike, nq: int) -> tuple[np.ndarray, np.ndarray]:
+    """Validated (t, q): t (N,) [s] strictly increasing, q (N, nq) [rad | m], N ≥ 1, all finite.
+
+    Args:
+        t: sample times, (N,) [s].
+        q: joint trajectory, (N, nq) [rad | m].
+        nq: the robot's configuration size.
+
+    Returns:
+        ``(t, q)`` as float arrays.
+
+    Raises:
+        ShapeError: a wrong shape, no samples, or not one row of ``q`` per time.
+        NonFiniteError: NaN or infinite entries.
+        InvalidInputError: times not strictly increasing (the message gives the first pair).
+    """
     t = as_array("t", t, (None,))
     if t.shape[0] < 1:
         raise ShapeError("t", t, "at least one sample, shape (N,)", "no samples")
@@ -45,8 +63,21 @@ def validate_motion(t: Any, q: Any, nq: int) -> tuple[np.ndarray, np.ndarray]:
     return t, q
 
 
-def validate_path(name: str, x: Any, n: int) -> np.ndarray | None:
-    """Validated tool path ``x`` (argument ``name``): None, or (n, 3) [m], all finite."""
+def validate_path(name: str, x: ArrayLike | None, n: int) -> np.ndarray | None:
+    """Validated tool path ``x`` (argument ``name``): None, or (n, 3) [m], all finite.
+
+    Args:
+        name: the argument's name, for the error messages.
+        x: the tool path, (n, 3) [m], or None.
+        n: the number of samples of the motion.
+
+    Returns:
+        ``x`` as a float array, or None.
+
+    Raises:
+        ShapeError: not (n, 3).
+        NonFiniteError: NaN or infinite entries.
+    """
     if x is None:
         return None
     x = as_array(name, x, (None, 3))
@@ -56,13 +87,21 @@ def validate_path(name: str, x: Any, n: int) -> np.ndarray | None:
 
 
 def keyframes(t: np.ndarray, rate: float) -> np.ndarray:
-    """Indices of the first sample at or after each tick of a ``rate`` grid, and the last one."""
+    """Indices of the first sample at or after each tick of a ``rate`` grid, and the last one.
+
+    Args:
+        t: sample times, (N,) [s], strictly increasing.
+        rate: the grid's rate [1/s].
+
+    Returns:
+        The indices into ``t``, increasing and unique.
+    """
     grid = t[0] + np.arange(0.0, t[-1] - t[0], 1.0 / rate)
     idx = np.searchsorted(t, grid - 1e-12, side="left")
     return np.unique(np.append(idx, t.shape[0] - 1))
 
 
-def tool_path(robot: Robot, q: Any) -> np.ndarray:
+def tool_path(robot: Robot, q: ArrayLike) -> np.ndarray:
     """The tool frame's position along a joint trajectory.
 
     Args:
@@ -82,7 +121,7 @@ def tool_path(robot: Robot, q: Any) -> np.ndarray:
     return out
 
 
-def path_line(points: Any, color: int, *, linewidth: float = 2.0, name: str = "points"):
+def path_line(points: ArrayLike, color: int, *, linewidth: float = 2.0, name: str = "points") -> meshcat.geometry.Line:
     """A polyline through ``points`` as a meshcat object (``meshcat.geometry.Line``).
 
     Args:
@@ -104,8 +143,14 @@ def path_line(points: Any, color: int, *, linewidth: float = 2.0, name: str = "p
 
 
 def animation(
-    robot_model: Any, visual_model: Any, root: str, t: np.ndarray, q: np.ndarray, *, frame_rate: float
-) -> tuple[Any, float, int]:
+    robot_model: pin.Model,
+    visual_model: pin.GeometryModel,
+    root: str,
+    t: np.ndarray,
+    q: np.ndarray,
+    *,
+    frame_rate: float,
+) -> tuple[meshcat.animation.Animation, float, int]:
     """The motion (t, q) of a robot drawn at ``/meshcat/<root>/visuals/<geometry>`` as a meshcat animation.
 
     The keyframes are the samples of ``q`` at most ``frame_rate`` per second (the first and the

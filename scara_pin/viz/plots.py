@@ -1,6 +1,7 @@
-"""Matplotlib figures of simulation results. Each function takes an optional ``ax`` and returns
-what it drew; none calls ``plt.show``. Time axes are in ms and errors in m, like the paper's
-figures.
+"""Matplotlib figures of simulation results.
+
+Each function takes an optional ``ax`` and returns what it drew; none calls ``plt.show``. Time
+axes are in ms and errors in m, like the paper's figures.
 
 matplotlib is imported when first needed (extra ``plots``). Nothing here chooses a backend
 (``matplotlib.use``): given an ``ax``, a function only draws on it; without one it asks pyplot
@@ -9,17 +10,24 @@ for a new figure, so that a notebook shows it, and pyplot picks its backend as i
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 from .._optional import require
 from ..sim.results import SimulationResult
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
 
 #: Size of one figure [in], the paper's proportions.
 FIGURE_SIZE = (5.0, 3.2)
 
 
-def _axes(ax):
+def _axes(ax: Axes | None) -> Axes:
     if ax is None:
         plt = require("matplotlib.pyplot", "plots", purpose="scara_pin.viz.plots")
         _, ax = plt.subplots(figsize=FIGURE_SIZE, layout="constrained")
@@ -28,12 +36,12 @@ def _axes(ax):
 
 def plot_task_error(
     result: SimulationResult,
-    ax=None,
+    ax: Axes | None = None,
     *,
     window: tuple[float, float] | None = None,
     label: str | None = None,
-    **style,
-):
+    **style: Any,
+) -> Line2D:
     """Cartesian tracking error ‖x − x_ref‖ [m] against time [ms] (the paper's Figs. 4–13).
 
     Args:
@@ -41,6 +49,7 @@ def plot_task_error(
         ax: the axes to draw on (default: a new figure).
         window: (start, stop) [s] to show; default the whole run.
         label: legend label (default the controller's name).
+        **style: passed to ``ax.plot`` (``color``, ``ls``, ``lw``, …).
 
     Returns:
         The Line2D.
@@ -58,8 +67,21 @@ def plot_task_error(
     return line
 
 
-def plot_joint_error(result: SimulationResult, joint: int, ax=None, *, label: str | None = None, **style):
-    """Error of one joint q_j − q_d,j [rad | m] against time [ms] (the paper's Figs. 14–15)."""
+def plot_joint_error(
+    result: SimulationResult, joint: int, ax: Axes | None = None, *, label: str | None = None, **style: Any
+) -> Line2D:
+    """Error of one joint q_j − q_d,j [rad | m] against time [ms] (the paper's Figs. 14–15).
+
+    Args:
+        result: a simulation.
+        joint: the joint's index, 0-based.
+        ax: the axes to draw on (default: a new figure).
+        label: legend label (default the controller's name).
+        **style: passed to ``ax.plot`` (``color``, ``ls``, ``lw``, …).
+
+    Returns:
+        The Line2D.
+    """
     ax = _axes(ax)
     (line,) = ax.plot(
         1e3 * result.t, result.joint_error[:, joint], label=label or result.meta.get("controller"), **style
@@ -70,8 +92,13 @@ def plot_joint_error(result: SimulationResult, joint: int, ax=None, *, label: st
     return line
 
 
-def plot_paths(result: SimulationResult, ax=None, *, scale: float = 1e3):
+def plot_paths(result: SimulationResult, ax: Axes | None = None, *, scale: float = 1e3) -> tuple[Line2D, Line2D]:
     """Desired and executed tool paths in the horizontal plane (mm by default).
+
+    Args:
+        result: a simulation.
+        ax: the axes to draw on (default: a new figure).
+        scale: factor from metres to the axes' unit (1e3: mm; any other value is labelled m).
 
     Returns:
         (desired Line2D, executed Line2D).
@@ -95,10 +122,22 @@ def compare_task_error(
     *,
     title: str | None = None,
     paper_value: dict[str, float] | None = None,
-    ax=None,
-):
-    """Several runs' Cartesian errors on one axes, with the paper's reported values as dotted
-    horizontal lines (``paper_value``: label → value [m]). Returns the axes."""
+    ax: Axes | None = None,
+) -> Axes:
+    """Several runs' Cartesian errors on one axes, with the paper's reported values.
+
+    The paper's values are dotted horizontal lines.
+
+    Args:
+        results: the simulations, one line each (:func:`plot_task_error`).
+        window: (start, stop) [s] to show; default the whole runs.
+        title: the axes' title, if any.
+        paper_value: the paper's reported errors, label → value [m].
+        ax: the axes to draw on (default: a new figure).
+
+    Returns:
+        The axes.
+    """
     ax = _axes(ax)
     for res in results:
         plot_task_error(res, ax, window=window)
@@ -110,12 +149,16 @@ def compare_task_error(
     return ax
 
 
-def savefig(fig, path) -> None:
+def savefig(fig: Figure, path: str | os.PathLike[str]) -> None:
     """Save a figure as PNG (100 dpi) and close it.
 
     ``fig.savefig`` renders with the figure's own canvas (Agg for PNG, whatever pyplot's
     backend): no backend is forced. A figure pyplot made is released from pyplot's registry; a
     ``matplotlib.figure.Figure`` made directly is in none, and pyplot is not imported for it.
+
+    Args:
+        fig: the figure.
+        path: the PNG file to write.
     """
     fig.savefig(path, dpi=100)
     pyplot = sys.modules.get("matplotlib.pyplot")

@@ -35,10 +35,13 @@ import logging
 import re
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..exceptions import ViewerError
 from ._meshcat import import_meshcat, import_module
+
+if TYPE_CHECKING:
+    from meshcat.commands import Delete, SetAnimation, SetObject, SetProperty, SetTransform
 
 log = logging.getLogger(__name__)
 
@@ -151,8 +154,16 @@ class SceneWindow:
         """Whether commands are forwarded to a server."""
         return self._socket is not None
 
-    def send(self, command: Any) -> None:
-        """Record a meshcat command and, if live, send it to the server (meshcat's window API)."""
+    def send(self, command: SetObject | SetTransform | Delete | SetProperty | SetAnimation) -> None:
+        """Record a meshcat command and, if live, send it to the server (meshcat's window API).
+
+        Args:
+            command: one of ``meshcat.commands``' scene commands (anything with ``lower()``
+                giving meshcat's message dict).
+
+        Raises:
+            ViewerError: the server did not answer in time, or refused the command.
+        """
         data = command.lower()
         kind, path = data["type"], data["path"]
         packed = self._umsgpack.packb(data)
@@ -171,9 +182,15 @@ class SceneWindow:
         return static_html(self.messages(), title=title, info=info or {})
 
     def get_image(self, *args: Any) -> None:  # pragma: no cover - meshcat API we do not support
+        """Refuse to capture an image (meshcat's ``Visualizer.get_image`` calls this).
+
+        Raises:
+            ViewerError: always: image capture is not supported; take a browser screenshot.
+        """
         raise ViewerError(self.zmq_url, "image capture is not supported; take a browser screenshot")
 
     def open(self) -> None:  # pragma: no cover - needs a desktop
+        """Open the server's page in a web browser, if there is a server."""
         import webbrowser
 
         if self.web_url:
@@ -187,7 +204,14 @@ class SceneWindow:
 
 
 def viewer_script() -> str:
-    """meshcat's bundled viewer (three.js included), escaped for an inline ``<script>``."""
+    r"""The JavaScript of meshcat's bundled viewer (three.js included), for an inline ``<script>``.
+
+    Returns:
+        The script, every ``</script`` escaped as ``<\/script``.
+
+    Raises:
+        ViewerError: meshcat's bundled ``main.min.js`` is missing (a broken install).
+    """
     meshcat = import_meshcat()
     path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
     if not path.is_file():
@@ -201,6 +225,14 @@ def static_html(messages: Sequence[bytes], *, title: str, info: dict[str, Any]) 
 
     The page inlines :func:`viewer_script`, replays the messages in order, then sets
     ``window.scaraPin`` to ``info`` plus ``{ready: true, commands: len(messages)}``.
+
+    Args:
+        messages: meshcat's msgpack commands, in the order to replay them.
+        title: the page's ``<title>``.
+        info: plain data for ``window.scaraPin`` (for tests and scripts reading the page).
+
+    Returns:
+        The HTML text.
     """
     commands = json.dumps([base64.b64encode(m).decode("ascii") for m in messages])
     info_json = json.dumps(info).replace("</", "<\\/")

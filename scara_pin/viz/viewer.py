@@ -22,10 +22,10 @@ import math
 import os
 import re
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector, positive_scalar
 from ..exceptions import InvalidInputError
@@ -144,11 +144,11 @@ class RobotViewer:
 
     # -- drawing -------------------------------------------------------------------------------
 
-    def display(self, q: Any) -> None:
+    def display(self, q: ArrayLike) -> None:
         """Show the robot at configuration ``q``, shape (nq,) [rad | m]."""
         self.visualizer.display(as_vector("q", q, self.robot.nq))
 
-    def draw_path(self, kind: str, points: Any, *, color: int | None = None) -> None:
+    def draw_path(self, kind: str, points: ArrayLike, *, color: int | None = None) -> None:
         """Draw (or replace) a tool path as a line at ``/meshcat/paths/<kind>``.
 
         Args:
@@ -166,18 +166,18 @@ class RobotViewer:
         self.meshcat[f"{PATHS_NODE}/{kind}"].set_object(line)
         self._paths[kind] = np.asarray(line.geometry.position, dtype=float).T
 
-    def draw_paths(self, x_desired: Any = None, x: Any = None) -> None:
+    def draw_paths(self, x_desired: ArrayLike | None = None, x: ArrayLike | None = None) -> None:
         """Draw the desired (green) and the executed (magenta) tool paths, each (N, 3) [m] or None."""
         if x_desired is not None:
             self.draw_path("desired", x_desired)
         if x is not None:
             self.draw_path("executed", x)
 
-    def set_camera(self, target: Any, position: Any) -> None:
+    def set_camera(self, target: ArrayLike, position: ArrayLike) -> None:
         """Aim the camera at ``target`` from ``position``, each (3,) [m] (see :func:`~scara_pin.viz.camera.aim`)."""
         self._camera = camera.aim(self.meshcat, target, position)
 
-    def frame(self, q: Any = None) -> tuple[np.ndarray, np.ndarray]:
+    def frame(self, q: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Frame the camera on the robot over configurations ``q`` and on the drawn paths.
 
         Args:
@@ -196,7 +196,7 @@ class RobotViewer:
         """What :meth:`frame` keeps in view over ``q``, (N, nq): see :func:`~scara_pin.viz.camera.scene_points`."""
         return camera.scene_points(self.robot.model, self.visualizer.visual_model, q, list(self._paths.values()))
 
-    def animate(self, t: Any, q: Any, *, loop: bool = False, frame_rate: float = 60.0) -> int:
+    def animate(self, t: ArrayLike, q: ArrayLike, *, loop: bool = False, frame_rate: float = 60.0) -> int:
         """Send the motion as a meshcat animation; the browser plays it at real speed.
 
         A recorded scene keeps the animation for :meth:`save_html`; the page plays it on load.
@@ -285,11 +285,11 @@ def live_viewer(robot: Robot, *, timeout: float = 30.0) -> RobotViewer:
 
 def play(
     viewer: RobotViewer,
-    t: Any,
-    q: Any,
+    t: ArrayLike,
+    q: ArrayLike,
     *,
-    x_desired: Any = None,
-    x: Any = None,
+    x_desired: ArrayLike | None = None,
+    x: ArrayLike | None = None,
     speed: float = 1.0,
     animate: bool | None = None,
     loop: bool = False,
@@ -339,7 +339,7 @@ def play(
 
 
 def show_result(
-    result: Any,
+    result: object,
     viewer: RobotViewer | None = None,
     *,
     robot: Robot | None = None,
@@ -386,11 +386,11 @@ def show_result(
 def export_html(
     path: str | os.PathLike[str],
     robot: Robot,
-    t: Any,
-    q: Any,
+    t: ArrayLike,
+    q: ArrayLike,
     *,
-    x_desired: Any = None,
-    x: Any = None,
+    x_desired: ArrayLike | None = None,
+    x: ArrayLike | None = None,
     loop: bool = True,
     title: str | None = None,
 ) -> Path:
