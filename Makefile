@@ -24,9 +24,11 @@ test: $(STAMP)
 reproduce: $(STAMP)
 	$(VENV)/bin/scara-pin reproduce --out $(OUT)
 
+# ruff: pyflakes, pycodestyle, imports, bugbear, pyupgrade, numpy, and the public API's docstrings
+# (pydocstyle, Google convention) and annotations (pyproject.toml, [tool.ruff]).
 lint: $(STAMP)
-	$(VENV)/bin/ruff check scara_pin tests benchmarks
-	$(VENV)/bin/ruff format --check scara_pin tests benchmarks
+	$(VENV)/bin/ruff check scara_pin tests benchmarks tools notebooks docs/api
+	$(VENV)/bin/ruff format --check scara_pin tests benchmarks tools
 
 # The quick benchmarks (a few minutes): the fast core's targets first, then the others.
 bench: $(STAMP)

@@ -4,13 +4,14 @@ from . import metrics
 from .disturbances import MeasurementNoise, PositionKick
 from .plants import perturbed_plant, random_plants, scara_plant
 from .results import SimulationResult
-from .simulate import DEFAULT_SUBSTEPS, simulate
+from .simulate import DEFAULT_SUBSTEPS, TorqueLimit, simulate
 
 __all__ = [
     "DEFAULT_SUBSTEPS",
     "MeasurementNoise",
     "PositionKick",
     "SimulationResult",
+    "TorqueLimit",
     "metrics",
     "perturbed_plant",
     "random_plants",

@@ -6,6 +6,6 @@ tabulating them), :mod:`~scara_pin.study.regressor_report` (the regressor cross-
 :mod:`~scara_pin.study.identification` (base parameters from a closed-loop run).
 """
 
-from .scenarios import Scenario, paper_scenarios, run_scenario
+from .scenarios import RhoChoice, Scenario, paper_scenarios, run_scenario
 
-__all__ = ["Scenario", "paper_scenarios", "run_scenario"]
+__all__ = ["RhoChoice", "Scenario", "paper_scenarios", "run_scenario"]
