@@ -1,5 +1,6 @@
-"""The global fast terminal sliding mode (Yu & Man 2002): α of the surface and K_l of the
-reaching law, on the paper's circle, nominal plant, 1 ms sampling, ρ = 0.045.
+"""The global fast terminal sliding mode (Yu & Man 2002): α of the surface and K_l of the reaching law.
+
+On the paper's circle, nominal plant, 1 ms sampling, ρ = 0.045.
 
 Prints the stationary Cartesian error (0.5–3 s) [m], the time to fall below 1e-5 m [s] and the
 peak |τ| [N·m | N] for each (α [1/s], K_l [N·m·s/rad]); (0, 0) is the paper's TSM.

@@ -13,14 +13,13 @@ wrong shapes, non-finite entries) takes the full path, whose errors name the arg
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
 from .exceptions import InvalidInputError, NonFiniteError, ShapeError
 
 
-def as_array(name: str, value: Any, shape: tuple[int | None, ...]) -> np.ndarray:
+def as_array(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndarray:
     """Convert ``value`` to a finite float array of the given shape, or raise.
 
     Args:
@@ -49,17 +48,26 @@ def as_array(name: str, value: Any, shape: tuple[int | None, ...]) -> np.ndarray
     return arr
 
 
-def as_vector(name: str, value: Any, size: int) -> np.ndarray:
+def as_vector(name: str, value: object, size: int) -> np.ndarray:
     """A finite vector of length ``size`` (see :func:`as_array`, including its fast path)."""
     if is_vector(value, size):
         return value
     return as_array(name, value, (size,))
 
 
-def is_vector(value: Any, size: int) -> bool:
-    """Whether ``value`` is already a finite float64 ndarray of shape (size,): the fast path of
-    :func:`as_vector` as a predicate, for hot loops that name the argument only on failure.
-    False may mean "not sure" (a sum that overflows); then call :func:`as_vector`."""
+def is_vector(value: object, size: int) -> bool:
+    """Whether ``value`` is already a finite float64 ndarray of shape (size,).
+
+    The fast path of :func:`as_vector` as a predicate, for hot loops that name the argument only
+    on failure. False may mean "not sure" (a sum that overflows); then call :func:`as_vector`.
+
+    Args:
+        value: the candidate; anything (only a float64 ``numpy.ndarray`` can pass).
+        size: the expected length of the vector.
+
+    Returns:
+        True when ``value`` is a float64 ndarray of shape (size,) with finite entries.
+    """
     return type(value) is np.ndarray and value.dtype == _FLOAT and value.shape == (size,) and math.isfinite(_sum(value))
 
 
@@ -89,7 +97,7 @@ def _shape_matches(actual: tuple[int, ...], shape: tuple[int | None, ...]) -> bo
     return len(actual) == len(shape) and all(s is None or s == n for s, n in zip(shape, actual))
 
 
-def positive_scalar(name: str, value: Any, *, allow_zero: bool = False) -> float:
+def positive_scalar(name: str, value: object, *, allow_zero: bool = False) -> float:
     """A finite real > 0 (or ≥ 0 with ``allow_zero``), or raise :class:`InvalidInputError`."""
     try:
         x = float(value)

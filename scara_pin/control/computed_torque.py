@@ -17,14 +17,16 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._validation import positive_scalar
 from ..model.dynamics import rnea
 from ..model.robot import Robot
 from .controller import ReferencePoint, diagonal_gain
 
-#: Table 2 of the paper: K_p [1/s²] and K_v [1/s] per joint.
+#: Table 2 of the paper: the proportional gain K_p per joint [1/s²].
 PAPER_KP = (125000.0, 140000.0, 150000.0, 120000.0)
+#: Table 2 of the paper: the derivative gain K_v per joint [1/s].
 PAPER_KV = (250.0, 200.0, 1000.0, 700.0)
 
 
@@ -42,7 +44,9 @@ class ComputedTorqueController:
         robot: the nominal robot; ``kp``, ``kv``, ``ki``: the gains as (nv, nv) matrices.
     """
 
-    def __init__(self, robot: Robot, kp=PAPER_KP, kv=PAPER_KV, ki=0.0, dt: float = 1e-3) -> None:
+    def __init__(
+        self, robot: Robot, kp: ArrayLike = PAPER_KP, kv: ArrayLike = PAPER_KV, ki: ArrayLike = 0.0, dt: float = 1e-3
+    ) -> None:
         n = robot.nv
         self.name = "CTC"
         self.robot = robot
@@ -58,11 +62,17 @@ class ComputedTorqueController:
         """Zero the integral of the error."""
         self._integral = np.zeros(self.robot.nv)
 
-    def compute(self, t: float, q, v, reference: ReferencePoint) -> np.ndarray:
-        """τ [N·m | N] for measured q [rad | m], q̇ [rad/s | m/s] and the reference.
+    def compute(self, t: float, q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
+        """τ = M̂ (q̈_d + K_v (q̇_d − q̇) + K_p (q_d − q) + K_i ∫) + Ĉ q̇ + Ĝ, (nv,) [N·m | N].
 
         The hot path: q (nq,), v (nv,) and the reference's arrays must be finite float64
         arrays (the simulator checks them once).
+
+        Args:
+            t: time [s] (unused: the integral advances by ``dt`` a call).
+            q: measured configuration, shape (nq,) [rad | m].
+            v: measured velocity q̇, shape (nv,) [rad/s | m/s].
+            reference: the desired q_d, q̇_d, q̈_d at ``t``.
         """
         model = self.robot.model
         e = pin.difference(model, q, reference.q)  # q_d − q (on the configuration manifold)

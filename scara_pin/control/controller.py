@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector
 from ..exceptions import GainError, InvalidInputError
@@ -54,19 +55,36 @@ class Controller(Protocol):
         """Forget any internal state (integrators, last sliding variable)."""
 
     def compute(self, t: float, q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
-        """Joint torques τ, shape (nv,) [N·m | N], from time t [s], the measured q, q̇ and the
-        reference."""
+        """Joint torques τ, shape (nv,) [N·m | N], from the time, the measurement and the reference.
+
+        Unchecked (the contract in the module docstring): every array is finite float64.
+
+        Args:
+            t: time [s].
+            q: measured configuration, shape (nq,) [rad | m].
+            v: measured velocity q̇, shape (nv,) [rad/s | m/s].
+            reference: the desired q_d, q̇_d, q̈_d at ``t``.
+        """
 
 
-def diagonal_gain(name: str, value, size: int, *, allow_zero: bool = False) -> np.ndarray:
-    """A gain given as a scalar, a vector of diagonal entries or a matrix, as an (size, size)
-    symmetric matrix; raises :class:`GainError` unless it is positive definite (positive
-    semi-definite with ``allow_zero``).
+def diagonal_gain(name: str, value: ArrayLike, size: int, *, allow_zero: bool = False) -> np.ndarray:
+    """A gain given as a scalar, a vector of diagonal entries or a matrix, as a (size, size) matrix.
+
+    A scalar k gives k I, a vector d gives diag(d); a matrix must be symmetric. The result K must
+    be positive definite (eigenvalues > 0), or positive semi-definite (≥ 0) with ``allow_zero``.
 
     Args:
         name: the argument name for the error message (e.g. ``"Kp"``).
-        value: scalar, (size,) or (size, size).
+        value: scalar, (size,) or (size, size), in the gain's own unit (e.g. [1/s²] for K_p).
         size: number of joints.
+        allow_zero: accept a positive semi-definite gain (e.g. a zero integral gain).
+
+    Returns:
+        K, shape (size, size), symmetric, in the unit of ``value``.
+
+    Raises:
+        ~scara_pin.exceptions.GainError: a wrong shape, a non-finite entry, an asymmetric matrix,
+            or a gain that is not positive (semi-)definite.
     """
     arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
     if arr is None or arr.ndim > 2:
@@ -94,8 +112,19 @@ def odd_power(x: np.ndarray, p: float) -> np.ndarray:
     return np.sign(x) * np.abs(x) ** p
 
 
-def exponent(name: str, value, low: float, high: float, *, low_open: bool = True) -> float:
-    """A scalar exponent in (low, high] (or [low, high]); raises :class:`GainError` otherwise."""
+def exponent(name: str, value: object, low: float, high: float, *, low_open: bool = True) -> float:
+    """A scalar exponent in (low, high] (or [low, high]), as a float.
+
+    Args:
+        name: the argument name for the error message (e.g. ``"p"``).
+        value: the exponent [dimensionless].
+        low: the lower bound of the interval.
+        high: the upper bound of the interval (included).
+        low_open: exclude ``low`` (the default) or include it.
+
+    Raises:
+        ~scara_pin.exceptions.GainError: ``value`` is not a real number in the interval.
+    """
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -106,8 +135,16 @@ def exponent(name: str, value, low: float, high: float, *, low_open: bool = True
     return x
 
 
-def nonnegative(name: str, value) -> float:
-    """A finite scalar ≥ 0, or :class:`GainError`."""
+def nonnegative(name: str, value: object) -> float:
+    """A finite scalar ≥ 0, as a float.
+
+    Args:
+        name: the argument name for the error message.
+        value: the scalar, in its own unit.
+
+    Raises:
+        ~scara_pin.exceptions.GainError: ``value`` is not a finite real number ≥ 0.
+    """
     try:
         x = float(value)
     except (TypeError, ValueError):

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector, is_vector, positive_scalar
 from ..exceptions import InvalidInputError
@@ -48,7 +49,8 @@ class JointReference:
 
     Attributes:
         robot: the SCARA whose model defines IK and J (the controller's nominal robot).
-        path: a :class:`TaskPath` (:class:`Circle`, :class:`Polyline`, :class:`Hold`, …).
+        path: a :class:`~scara_pin.control.paths.TaskPath` (:class:`~scara_pin.control.paths.Circle`,
+            :class:`~scara_pin.control.paths.Polyline`, :class:`~scara_pin.control.paths.Hold`, …).
         elbow: ``"right"`` (q2 > 0) or ``"left"`` (q2 < 0).
         check_dt: step [s] of the check on construction; ``None`` skips it.
 
@@ -76,8 +78,16 @@ class JointReference:
             t = np.arange(round(positive_scalar("path.duration", self.path.duration) / dt) + 1) * dt
             self.configuration(t)
 
-    def configuration(self, t: Any) -> np.ndarray:
-        """q_d(t) only, shape (4,) or (N, 4) [rad, rad, rad, m]."""
+    def configuration(self, t: ArrayLike) -> np.ndarray:
+        """q_d(t) only, shape (4,) or (N, 4) [rad, rad, rad, m].
+
+        Args:
+            t: a time [s], or times of shape (N,) [s].
+
+        Raises:
+            UnreachableTargetError: a sample is outside the workspace.
+            SingularityError: a sample is too close to the elbow singularity.
+        """
         tt, single = _times(t)
         x, _, _ = self.path.evaluate(tt)
         q = self._solve(tt, x)
@@ -88,11 +98,11 @@ class JointReference:
         _check_not_singular(q, argument="path", values=x, times=tt)
         return q
 
-    def __call__(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def __call__(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q_d, q̇_d, q̈_d) at t [s]: each (4,) for a scalar t, (N, 4) for t of shape (N,).
 
         Units [rad, rad, rad, m], [rad/s, …, m/s], [rad/s², …, m/s²]. At the polyline's corner
-        the right-hand limits (see :class:`Polyline`).
+        the right-hand limits (see :class:`~scara_pin.control.paths.Polyline`).
         """
         tt, single = _times(t)
         x, xd, xdd = self.path.evaluate(tt)
@@ -112,8 +122,10 @@ class JointReference:
 
 @dataclass(frozen=True, kw_only=True, eq=False)
 class JointSine:
-    """A joint-space reference q_d(t) = centre + amplitude ∘ sin(ω t + phase), for any robot
-    with nq = nv (regulation tests, excitation for identification, benchmarks).
+    """A joint-space reference q_d(t) = centre + amplitude ∘ sin(ω t + phase).
+
+    For any robot with nq = nv (regulation tests, excitation for identification, benchmarks).
+    Then q̇_d = ω amplitude ∘ cos(ω t + phase) and q̈_d = −ω² amplitude ∘ sin(ω t + phase).
 
     Attributes:
         centre: (n,) [rad | m]; amplitude: (n,) [rad | m]; angular_velocity: ω > 0 [rad/s];
@@ -134,7 +146,7 @@ class JointSine:
         object.__setattr__(self, "phase", phase)
         object.__setattr__(self, "angular_velocity", positive_scalar("angular_velocity", self.angular_velocity))
 
-    def __call__(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def __call__(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q_d, q̇_d, q̈_d) at t [s]: each (n,) for a scalar t, (N, n) for t of shape (N,)."""
         tt, single = _times(t)
         w = self.angular_velocity
@@ -145,18 +157,31 @@ class JointSine:
 
 
 def joint_reference(
-    robot: Robot, path: TaskPath, t: Any, *, elbow: Elbow = "right"
+    robot: Robot, path: TaskPath, t: ArrayLike, *, elbow: Elbow = "right"
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q_d, q̇_d, q̈_d) of ``path`` at t [s], each (4,) or (N, 4); see :class:`JointReference`.
 
     A one-off convenience: it checks only the requested times. For repeated queries (a
     simulator's ticks) build a :class:`JointReference` once.
+
+    Args:
+        robot: the SCARA whose model defines IK and J.
+        path: the task-space path (:class:`~scara_pin.control.paths.TaskPath`).
+        t: a time [s], or times of shape (N,) [s].
+        elbow: ``"right"`` (q2 > 0) or ``"left"`` (q2 < 0).
     """
     return JointReference(robot=robot, path=path, elbow=elbow, check_dt=None)(t)
 
 
-def hold(q) -> Callable[[float], ReferencePoint]:
-    """A constant reference at configuration q (zero velocity and acceleration), for regulation."""
+def hold(q: ArrayLike) -> Callable[[float], ReferencePoint]:
+    """A constant reference at configuration q (zero velocity and acceleration), for regulation.
+
+    Args:
+        q: the configuration to hold, shape (nq,) [rad | m] (copied).
+
+    Returns:
+        t [s] → the same :class:`~scara_pin.control.controller.ReferencePoint` (q, 0, 0).
+    """
     q = np.asarray(q, dtype=float).copy()
     zero = np.zeros_like(q)
     ref = ReferencePoint(q=q, v=zero, a=zero)
@@ -170,11 +195,13 @@ class TabulatedReference:
     µs per scalar call but much less per sample on an array, so precomputing pays.
 
     Args:
-        reference: a vectorised reference, t of shape (N,) [s] → (q_d, q̇_d, q̈_d) each (N, n).
-        duration: last time [s]; dt: the grid step [s] (the controller's period).
+        reference: a vectorised reference, t of shape (N,) [s] → (q_d, q̇_d, q̈_d) each (N, n)
+            [rad | m, rad/s | m/s, rad/s² | m/s²], or an object with such an ``evaluate``.
+        duration: last time [s].
+        dt: the grid step [s] (the controller's period).
     """
 
-    def __init__(self, reference, duration: float, dt: float) -> None:
+    def __init__(self, reference: object, duration: float, dt: float) -> None:
         self.dt = positive_scalar("dt", dt)
         n = int(round(positive_scalar("duration", duration, allow_zero=True) / self.dt)) + 1
         self.t = self.dt * np.arange(n)
@@ -184,18 +211,38 @@ class TabulatedReference:
             raise InvalidInputError("reference", reference, f"arrays of {n} samples for {n} times")
 
     def __call__(self, t: float) -> ReferencePoint:
+        """The tabulated (q_d, q̇_d, q̈_d) at the grid time t = k·dt.
+
+        Args:
+            t: a time of the grid [s], within 1e-9 relative of k·dt, 0 ≤ t ≤ duration.
+
+        Raises:
+            InvalidInputError: ``t`` is not a grid time.
+        """
         k = int(round(t / self.dt))
         if abs(k * self.dt - t) > 1e-9 * max(1.0, abs(t)) or not 0 <= k < len(self.t):
             raise InvalidInputError("t", t, f"a grid time k·{self.dt:g} s in [0, {self.t[-1]:g}] s")
         return ReferencePoint(q=self.q[k], v=self.v[k], a=self.a[k])
 
 
-def as_reference_point(value, nq: int, nv: int, t: float) -> ReferencePoint:
-    """What ``reference(t)`` returned, checked: a ReferencePoint of finite float64 arrays of
-    shapes (nq,), (nv,), (nv,).
+def as_reference_point(value: object, nq: int, nv: int, t: float) -> ReferencePoint:
+    """What ``reference(t)`` returned, checked: a ReferencePoint of finite float64 arrays.
 
     Called by the simulator every tick: a ReferencePoint (or tuple) of float64 arrays of the
     right shapes costs three finite sums; the argument names are only built for an error.
+
+    Args:
+        value: a :class:`~scara_pin.control.controller.ReferencePoint` or a (q_d, q̇_d, q̈_d)
+            tuple [rad | m, rad/s | m/s, rad/s² | m/s²].
+        nq: the expected length of q_d.
+        nv: the expected length of q̇_d and q̈_d.
+        t: the time [s] it was returned for, named in an error.
+
+    Returns:
+        The reference point, arrays of shapes (nq,), (nv,), (nv,).
+
+    Raises:
+        InvalidInputError: not a reference point or a triple; a wrong shape or a non-finite entry.
     """
     if isinstance(value, ReferencePoint):
         ref = value
@@ -216,8 +263,15 @@ def as_reference_point(value, nq: int, nv: int, t: float) -> ReferencePoint:
     )
 
 
-def reference_function(reference) -> Callable[[float], object]:
-    """The callable t → reference of ``reference`` (itself, or its ``evaluate``)."""
+def reference_function(reference: object) -> Callable[[float], object]:
+    """The callable t → reference of ``reference`` (itself, or its ``evaluate``).
+
+    Args:
+        reference: a callable t [s] → reference, or an object with ``evaluate(t)`` (a path).
+
+    Raises:
+        InvalidInputError: ``reference`` is neither.
+    """
     if callable(reference):
         return reference
     evaluate = getattr(reference, "evaluate", None)

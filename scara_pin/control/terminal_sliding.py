@@ -61,17 +61,22 @@ from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from ..exceptions import GainError
 from ..model.dynamics import reference_torque
 from ..model.robot import Robot
 from .controller import ReferencePoint, diagonal_gain, exponent, nonnegative
 
-#: The paper's gains (Section 4).
+#: The paper's reaching gain K per joint (Section 4) [N·m/(rad/s)^r for joints 1–3, N/(m/s)^r for joint 4].
 PAPER_K = (100.0, 50.0, 20.0, 100.0)
+#: The paper's surface gain Λ per joint (Section 4) [rad^(1−p)/s for joints 1–3, m^(1−p)/s for joint 4].
 PAPER_LAMBDA = (120.0, 30.0, 15.0, 100.0)
+#: The paper's robust gain ρ (Section 4), the bound on ‖θ0 − θ‖ [units of θ: kg·m², kg·m, kg].
 PAPER_RHO = 0.045
+#: The paper's exponent p of the sliding surface (Section 4), 1/2 < p ≤ 1 [dimensionless].
 PAPER_P = 9.0 / 11.0
+#: The paper's exponent r of the reaching term (Section 4), 0 < r ≤ 1 [dimensionless].
 PAPER_R = 9.0 / 11.0
 
 #: Default half-width of the band around q̃_i = 0 where the power law is replaced [rad | m].
@@ -81,8 +86,10 @@ RegressorFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndar
 
 
 def _phi(x: float, p: float, epsilon: float, band: tuple[float, float]) -> tuple[float, float]:
-    """(φ(x), φ'(x)) for one error x [rad | m] (module docstring): sign(x)|x|^p outside the band
-    |x| < ε, the C¹ polynomial a x + b x|x| (``band`` = (a, b)) inside; φ'(0) = ∞ when ε = 0.
+    """(φ(x), φ'(x)) for one error x [rad | m] (module docstring).
+
+    sign(x)|x|^p outside the band |x| < ε, the C¹ polynomial a x + b x|x| (``band`` = (a, b))
+    inside; φ'(0) = ∞ when ε = 0.
 
     Plain floats and libm's ``pow`` (Python's ``**``): on a handful of joints several times
     cheaper than numpy's ``power`` on a vector, and independent of the SIMD kernel numpy picks
@@ -157,18 +164,18 @@ class TerminalSlidingController:
     def __init__(
         self,
         robot: Robot,
-        k=PAPER_K,
-        lam=PAPER_LAMBDA,
+        k: ArrayLike = PAPER_K,
+        lam: ArrayLike = PAPER_LAMBDA,
         rho: float = PAPER_RHO,
         p: float = PAPER_P,
         r: float = PAPER_R,
         *,
         regressor: RegressorFn | None = None,
-        theta0=None,
+        theta0: ArrayLike | None = None,
         epsilon: float = DEFAULT_EPSILON,
         boundary_layer: float = 0.0,
-        alpha=0.0,
-        k_linear=0.0,
+        alpha: ArrayLike = 0.0,
+        k_linear: ArrayLike = 0.0,
     ) -> None:
         n = robot.nv
         self.alpha = diagonal_gain("alpha", alpha, n, allow_zero=True)
@@ -211,17 +218,29 @@ class TerminalSlidingController:
         """Forget the last sliding variable."""
         self.sliding_variable = np.zeros(self.robot.nv)
 
-    def references(self, q, v, reference: ReferencePoint) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def references(
+        self, q: np.ndarray, v: np.ndarray, reference: ReferencePoint
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(s, q̇r, q̈r), each (nv,), for the measured state and the reference (module docstring).
 
         Same contract as :meth:`compute`: float64 arrays of the right shapes, not re-checked.
+
+        Args:
+            q: measured configuration, shape (nq,) [rad | m].
+            v: measured velocity q̇, shape (nv,) [rad/s | m/s].
+            reference: the desired q_d, q̇_d, q̈_d.
+
+        Returns:
+            s [rad/s | m/s], q̇r [rad/s | m/s] and q̈r [rad/s² | m/s²], each of shape (nv,).
         """
         s, v_r, a_r, _, _ = self._law(q, v, reference)
         return np.array(s), np.array(v_r), np.array(a_r)
 
-    def _law(self, q, v, reference: ReferencePoint) -> tuple[list[float], ...]:
-        """s, q̇r, q̈r, the reaching term K s^r (its diagonal part) and q̇, as lists of floats,
-        joint by joint (φ, φ' by :func:`_phi`, as in :func:`terminal_power`)."""
+    def _law(self, q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> tuple[list[float], ...]:
+        """s, q̇r, q̈r, the reaching term K s^r (its diagonal part) and q̇, as lists of floats.
+
+        Joint by joint (φ, φ' by :func:`_phi`, as in :func:`terminal_power`).
+        """
         p, eps, r, band = self.p, self.epsilon, self.r, self._band
         e_list = pin.difference(self.robot.model, reference.q, q).tolist()  # q̃ = q − q_d
         v = v.tolist()
@@ -240,12 +259,18 @@ class TerminalSlidingController:
             reach.append(k * (m if si > 0 else -m if si < 0 else 0.0))
         return s_out, vr_out, ar_out, reach, v
 
-    def compute(self, t: float, q, v, reference: ReferencePoint) -> np.ndarray:
-        """τ [N·m | N] for measured q [rad | m], q̇ [rad/s | m/s] and the reference.
+    def compute(self, t: float, q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
+        """τ = Y θ0 + w − K s^r − K_l s, shape (nv,) [N·m | N] (Eqs. 11–12; module docstring).
 
         The hot path: q (nq,), v (nv,) and the reference's arrays must be finite float64
         arrays (the simulator checks them once; see
         :class:`~scara_pin.control.controller.Controller`).
+
+        Args:
+            t: time [s] (unused: the law is time-invariant given the reference).
+            q: measured configuration, shape (nq,) [rad | m].
+            v: measured velocity q̇, shape (nv,) [rad/s | m/s].
+            reference: the desired q_d, q̇_d, q̈_d at ``t``.
         """
         s, v_r, a_r, reach, v_list = self._law(q, v, reference)
         self.sliding_variable = s = np.array(s)

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._validation import as_vector
 from .robot import Robot
@@ -47,18 +48,27 @@ rnea = pin.rnea
 aba = pin.aba
 
 
-def reference_torque(model: pin.Model, data: pin.Data, q, v, v_ref, a_ref) -> np.ndarray:
+def reference_torque(
+    model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray
+) -> np.ndarray:
     """M(q) q̈r + C(q, q̇) q̇r + G(q), (nv,) [N·m | N]: the Slotine–Li torque, unchecked.
 
     The nominal term of the sliding controllers and what every Slotine–Li regressor must equal.
     With q̇r = q̇ it is RNEA(q, q̇, q̈r), but for q̇r ≠ q̇ no single Pinocchio call gives it:
     C(q, q̇) q̇r needs the Coriolis matrix. Three calls (CRBA, Coriolis matrix, gravity).
 
+    All array arguments are float64 and finite; none is checked.
+
     Args:
-        model, data: a Pinocchio model and its data (e.g. ``robot.model``, ``robot.data``).
-        q: configuration (nq,) [rad | m]; v: velocity q̇ (nv,) [rad/s | m/s];
-        v_ref: reference velocity q̇r (nv,); a_ref: reference acceleration q̈r (nv,) [rad/s² | m/s²].
-        All float64 and finite (not checked).
+        model: the Pinocchio model (e.g. ``robot.model``).
+        data: its data (e.g. ``robot.data``), used as workspace.
+        q: configuration, shape (nq,) [rad | m].
+        v: velocity q̇, shape (nv,) [rad/s | m/s].
+        v_ref: reference velocity q̇r, shape (nv,) [rad/s | m/s].
+        a_ref: reference acceleration q̈r, shape (nv,) [rad/s² | m/s²].
+
+    Returns:
+        τr = M(q) q̈r + C(q, q̇) q̇r + G(q), shape (nv,) [N·m | N], a fresh array.
     """
     return (
         pin.crba(model, data, q).dot(a_ref)
@@ -67,75 +77,105 @@ def reference_torque(model: pin.Model, data: pin.Data, q, v, v_ref, a_ref) -> np
     )
 
 
-def _q(robot: Robot, q) -> np.ndarray:
+def _q(robot: Robot, q: ArrayLike) -> np.ndarray:
     return as_vector("q", q, robot.model.nq)
 
 
-def _v(robot: Robot, name: str, v) -> np.ndarray:
+def _v(robot: Robot, name: str, v: ArrayLike) -> np.ndarray:
     return as_vector(name, v, robot.model.nv)
 
 
-def mass_matrix(robot: Robot, q) -> np.ndarray:
+def mass_matrix(robot: Robot, q: ArrayLike) -> np.ndarray:
     """Joint-space inertia matrix M(q), (nv, nv), symmetric [kg·m², kg·m, kg] (CRBA).
 
     Args:
-        robot: the robot.
+        robot: the robot (its model and data).
         q: configuration, shape (nq,) [rad | m].
     """
     return mass(robot.model, robot.data, _q(robot, q))
 
 
-def coriolis_matrix(robot: Robot, q, v) -> np.ndarray:
+def coriolis_matrix(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
     """Coriolis and centrifugal matrix C(q, q̇), (nv, nv), Pinocchio's (Ṁ − 2C skew-symmetric).
 
     Args:
-        q: configuration (nq,) [rad | m]; v: velocity (nv,) [rad/s | m/s].
+        robot: the robot (its model and data).
+        q: configuration, shape (nq,) [rad | m].
+        v: velocity q̇, shape (nv,) [rad/s | m/s].
+
+    Returns:
+        C(q, q̇), shape (nv, nv), such that C(q, q̇) q̇ is the Coriolis and centrifugal torque
+        [N·m | N].
     """
     q, v = _q(robot, q), _v(robot, "v", v)
     return coriolis(robot.model, robot.data, q, v)
 
 
-def gravity(robot: Robot, q) -> np.ndarray:
+def gravity(robot: Robot, q: ArrayLike) -> np.ndarray:
     """Generalised gravity G(q), (nv,) [N·m | N].
 
     Args:
-        q: configuration (nq,) [rad | m].
+        robot: the robot (its model and data).
+        q: configuration, shape (nq,) [rad | m].
     """
     return generalized_gravity(robot.model, robot.data, _q(robot, q))
 
 
-def inverse_dynamics(robot: Robot, q, v, a) -> np.ndarray:
+def inverse_dynamics(robot: Robot, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> np.ndarray:
     """τ = M(q) q̈ + C(q, q̇) q̇ + G(q), (nv,) [N·m | N] (RNEA).
 
     Args:
-        q: configuration (nq,); v: velocity (nv,); a: acceleration (nv,) [rad/s² | m/s²].
+        robot: the robot (its model and data).
+        q: configuration, shape (nq,) [rad | m].
+        v: velocity q̇, shape (nv,) [rad/s | m/s].
+        a: acceleration q̈, shape (nv,) [rad/s² | m/s²].
     """
     q, v, a = _q(robot, q), _v(robot, "v", v), _v(robot, "a", a)
     return rnea(robot.model, robot.data, q, v, a)
 
 
-def forward_dynamics(robot: Robot, q, v, tau) -> np.ndarray:
+def forward_dynamics(robot: Robot, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> np.ndarray:
     """q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q)), (nv,) [rad/s² | m/s²] (ABA).
 
     Args:
-        q: configuration (nq,); v: velocity (nv,); tau: joint torques (nv,) [N·m | N].
+        robot: the robot (its model and data).
+        q: configuration, shape (nq,) [rad | m].
+        v: velocity q̇, shape (nv,) [rad/s | m/s].
+        tau: joint torques τ, shape (nv,) [N·m | N].
     """
     q, v, tau = _q(robot, q), _v(robot, "v", v), _v(robot, "tau", tau)
     return aba(robot.model, robot.data, q, v, tau)
 
 
-def nonlinear_effects(robot: Robot, q, v) -> np.ndarray:
-    """C(q, q̇) q̇ + G(q), (nv,) [N·m | N]."""
+def nonlinear_effects(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
+    """C(q, q̇) q̇ + G(q), (nv,) [N·m | N]: the torque that holds q̈ = 0 (RNEA with q̈ = 0).
+
+    Args:
+        robot: the robot (its model and data).
+        q: configuration, shape (nq,) [rad | m].
+        v: velocity q̇, shape (nv,) [rad/s | m/s].
+    """
     q, v = _q(robot, q), _v(robot, "v", v)
     return pin.nonLinearEffects(robot.model, robot.data, q, v)
 
 
-def kinetic_energy(robot: Robot, q, v) -> float:
-    """½ q̇ᵀ M(q) q̇ [J], rotor inertias included."""
+def kinetic_energy(robot: Robot, q: ArrayLike, v: ArrayLike) -> float:
+    """½ q̇ᵀ M(q) q̇ [J], rotor inertias included.
+
+    Args:
+        robot: the robot (its model and data).
+        q: configuration, shape (nq,) [rad | m].
+        v: velocity q̇, shape (nv,) [rad/s | m/s].
+    """
     q, v = _q(robot, q), _v(robot, "v", v)
     return float(0.5 * v @ mass(robot.model, robot.data, q) @ v)
 
 
-def potential_energy(robot: Robot, q) -> float:
-    """Gravitational potential energy [J] (zero at the base frame's height)."""
+def potential_energy(robot: Robot, q: ArrayLike) -> float:
+    """Gravitational potential energy Σ mᵢ g hᵢ(q) [J] (zero at the base frame's height).
+
+    Args:
+        robot: the robot (its model and data).
+        q: configuration, shape (nq,) [rad | m].
+    """
     return float(pin.computePotentialEnergy(robot.model, robot.data, _q(robot, q)))

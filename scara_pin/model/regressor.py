@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._validation import as_vector
 from ..exceptions import InvalidInputError
@@ -78,8 +79,14 @@ def standard_parameters(robot: Robot) -> np.ndarray:
 
 
 def standard_parameter_names(robot: Robot) -> tuple[str, ...]:
-    """Names of :func:`standard_parameters`: ``"<joint>.<m|mx|…|Izz>"`` per body, then
-    ``"<joint>.Ia"`` per dof (``"<joint>.Ia[k]"`` for a joint with several dofs)."""
+    """Names of :func:`standard_parameters`, in its order, length 10 nb + nv.
+
+    ``"<joint>.<m|mx|…|Izz>"`` per body, then ``"<joint>.Ia"`` per dof (``"<joint>.Ia[k]"`` for
+    a joint with several dofs).
+
+    Args:
+        robot: the robot; the joint names are ``robot.model.names``.
+    """
     model = robot.model
     names = [f"{model.names[b]}.{p}" for b in _bodies(model) for p in BODY_PARAMETER_NAMES]
     for b in _bodies(model):
@@ -88,13 +95,13 @@ def standard_parameter_names(robot: Robot) -> tuple[str, ...]:
     return tuple(names)
 
 
-def _state(robot: Robot, q, **vectors) -> tuple[np.ndarray, ...]:
+def _state(robot: Robot, q: ArrayLike, **vectors: ArrayLike) -> tuple[np.ndarray, ...]:
     out = [as_vector("q", q, robot.model.nq)]
     out += [as_vector(name, value, robot.model.nv) for name, value in vectors.items()]
     return tuple(out)
 
 
-def torque_regressor(robot: Robot, q, v, a) -> np.ndarray:
+def torque_regressor(robot: Robot, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> np.ndarray:
     """Y(q, q̇, q̈) with Y π = RNEA(q, q̇, q̈) = M q̈ + C q̇ + G, shape (nv, 10 nb + nv).
 
     Columns: ``pin.computeJointTorqueRegressor`` (bodies), then diag(q̈) (rotor inertias).
@@ -113,7 +120,9 @@ def torque_regressor(robot: Robot, q, v, a) -> np.ndarray:
     return np.hstack([body, np.diag(a)])
 
 
-def slotine_li_regressor(robot: Robot, q, v, v_ref, a_ref, *, method: str = "recursive") -> np.ndarray:
+def slotine_li_regressor(
+    robot: Robot, q: ArrayLike, v: ArrayLike, v_ref: ArrayLike, a_ref: ArrayLike, *, method: str = "recursive"
+) -> np.ndarray:
     """Y(q, q̇, q̇r, q̈r) with Y π = M(q) q̈r + C(q, q̇) q̇r + G(q), shape (nv, 10 nb + nv).
 
     C is Pinocchio's ``computeCoriolisMatrix``; see the module docstring for the body-level
@@ -143,7 +152,9 @@ def slotine_li_regressor(robot: Robot, q, v, v_ref, a_ref, *, method: str = "rec
     return np.hstack([body, np.diag(a_ref)])
 
 
-def _slotine_li_recursive(model, data, q, v, v_ref, a_ref) -> np.ndarray:
+def _slotine_li_recursive(
+    model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray
+) -> np.ndarray:
     world = pin.ReferenceFrame.WORLD
     pin.computeJointJacobiansTimeVariation(model, data, q, v)
     gravity = model.gravity.vector
@@ -166,7 +177,9 @@ def _slotine_li_recursive(model, data, q, v, v_ref, a_ref) -> np.ndarray:
 _REFERENCE_BODY = np.array([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0])
 
 
-def _slotine_li_by_linearity(model, q, v, v_ref, a_ref) -> np.ndarray:
+def _slotine_li_by_linearity(
+    model: pin.Model, q: np.ndarray, v: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray
+) -> np.ndarray:
     work = model.copy()
     work.armature = np.zeros(model.nv)
     data = work.createData()
@@ -187,7 +200,7 @@ def _slotine_li_by_linearity(model, q, v, v_ref, a_ref) -> np.ndarray:
     return out
 
 
-def christoffel_coriolis_matrix(robot: Robot, q, v) -> np.ndarray:
+def christoffel_coriolis_matrix(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
     """The Christoffel-symbol Coriolis matrix C_ij = Σ_k Γ_ijk q̇_k, (nv, nv).
 
     Γ_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), with ∂M/∂q_k exact from Pinocchio's RNEA

@@ -21,17 +21,19 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_vector
 from ..exceptions import InvalidInputError
 from .parameters import D2, D3, GRAVITY, group_base_parameters
+from .robot import Robot
 from .scara import scara_geometry
 
 #: Columns of :func:`regressor`: the paper's order, ZZ3 and ZZ4 merged into ZZ3R, M4 appended.
 COLUMNS: tuple[str, ...] = ("ZZ1R", "ZZ2R", "ZZ3R", "MX2R", "MX3R", "MY2R", "MY3R", "Ia2", "Ia3", "Ia4", "M4")
 
 
-def regressor(q, v, v_ref, a_ref) -> np.ndarray:
+def regressor(q: ArrayLike, v: ArrayLike, v_ref: ArrayLike, a_ref: ArrayLike) -> np.ndarray:
     """The SCARA's Slotine–Li regressor in base parameters, shape (4, 11), :data:`COLUMNS`.
 
     ``regressor(q, v, v_ref, a_ref) @ theta(base)`` = M(q) q̈r + C(q, q̇) q̇r + G(q), with
@@ -46,7 +48,7 @@ def regressor(q, v, v_ref, a_ref) -> np.ndarray:
     - MY2R, MY3R: the MX columns with C → −S and S → C;
     - Ia2, Ia3, Ia4: q̈r2, q̈r3, q̈r4 on their own rows; M4: (0, 0, 0, q̈r4 + g).
 
-    Plain numpy, no Pinocchio call (:data:`CORRECT` holds the same entries as text).
+    Plain numpy, no Pinocchio call (:data:`~scara_pin.study.eq15.CORRECT` holds the same entries as text).
 
     Args:
         q: configuration (4,) [rad, rad, rad, m].
@@ -63,9 +65,12 @@ def regressor(q, v, v_ref, a_ref) -> np.ndarray:
     return _regressor(*_state(q, v, v_ref, a_ref))
 
 
-def _state(q, v, v_ref, a_ref) -> tuple[list[float], ...]:
-    """The four (4,) vectors checked by :func:`as_vector` (which names the argument; its fast
-    path makes this cheap for float64 arrays), as lists of floats."""
+def _state(q: ArrayLike, v: ArrayLike, v_ref: ArrayLike, a_ref: ArrayLike) -> tuple[list[float], ...]:
+    """The four (4,) vectors checked by :func:`as_vector`, as lists of floats.
+
+    :func:`as_vector` names the argument on failure; its fast path makes this cheap for float64
+    arrays.
+    """
     return (
         as_vector("q", q, 4).tolist(),
         as_vector("v", v, 4).tolist(),
@@ -75,8 +80,11 @@ def _state(q, v, v_ref, a_ref) -> tuple[list[float], ...]:
 
 
 def _regressor(q: list[float], v: list[float], v_ref: list[float], a_ref: list[float]) -> np.ndarray:
-    """:func:`regressor` without the checks or conversions: four lists of four finite floats
-    (the sliding controller's hot path, through ``regressor.unchecked``)."""
+    """:func:`regressor` without the checks or conversions.
+
+    Four lists of four finite floats (the sliding controller's hot path, through
+    ``regressor.unchecked``).
+    """
     (_, q2, q3, _), (w1, w2, w3, _), (r1, r2, r3, _), (a1, a2, a3, a4) = q, v, v_ref, a_ref
     c2, s2, c3, s3 = math.cos(q2), math.sin(q2), math.cos(q3), math.sin(q3)
     c23, s23 = math.cos(q2 + q3), math.sin(q2 + q3)
@@ -124,6 +132,10 @@ def _theta(base: Mapping[str, float], names: tuple[str, ...]) -> np.ndarray:
 def theta(base: Mapping[str, float]) -> np.ndarray:
     """θ in :data:`COLUMNS` order from base parameters by name (e.g. ``robot.parameters``).
 
+    Args:
+        base: base-parameter values by name, at least every name of :data:`COLUMNS`
+            [kg·m² (ZZ*, Ia2, Ia3), kg·m (MX*, MY*), kg (Ia4, M4)]; other names are ignored.
+
     Returns:
         (11,) [kg·m² (ZZ*, Ia2, Ia3), kg·m (MX*, MY*), kg (Ia4, M4)].
 
@@ -133,15 +145,21 @@ def theta(base: Mapping[str, float]) -> np.ndarray:
     return _theta(base, COLUMNS)
 
 
-def scara_grouping(robot) -> np.ndarray:
+def scara_grouping(robot: Robot) -> np.ndarray:
     """β of the closed-form grouping (:func:`scara_pin.model.parameters.group_base_parameters`), (11, 44).
 
     θ = β π in :data:`COLUMNS` order, with π the standard parameters of
     :func:`scara_pin.model.regressor.standard_parameters` (four bodies, then four rotor inertias).
     The grouping is linear, so β's column k is the grouping of the k-th unit vector.
 
+    Args:
+        robot: a SCARA; its arm lengths d2, d3 [m] are read from the model.
+
+    Returns:
+        β, shape (11, 44) [1, m or m²: the unit of θ_i per unit of π_k].
+
     Raises:
-        InvalidInputError: the robot is not a SCARA (:func:`scara_pin.model.dynamics.scara_geometry`).
+        InvalidInputError: the robot is not a SCARA (:func:`scara_pin.model.scara.scara_geometry`).
     """
     d2, d3 = scara_geometry(robot)
     n = 44

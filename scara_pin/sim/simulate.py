@@ -37,6 +37,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector, is_finite_vector, positive_scalar
 from ..control.controller import Controller, ReferencePoint
@@ -72,11 +73,11 @@ def _tool_positions(robot: Robot, qs: np.ndarray) -> np.ndarray:
 def simulate(
     plant: Robot,
     controller: Controller,
-    reference,
+    reference: object,
     *,
     duration: float,
-    q0=None,
-    v0=None,
+    q0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
     dt: float = 1e-3,
     substeps: int = DEFAULT_SUBSTEPS,
     torque_disturbance: Callable[[float], np.ndarray] | None = None,
@@ -93,13 +94,14 @@ def simulate(
         controller: a :class:`~scara_pin.control.Controller`; it is reset first.
         reference: t [s] → ReferencePoint or (q_d, q̇_d, q̈_d), or an object with ``evaluate(t)``.
         duration: simulated time [s]; N = round(duration/dt) + 1 samples.
-        q0, v0: initial plant state, (nq,) [rad | m] and (nv,) [rad/s | m/s]; default the
-            reference at t = 0 (a perfect start).
+        q0: initial plant configuration, shape (nq,) [rad | m]; default the reference's q_d(0)
+            (a perfect start).
+        v0: initial plant velocity, shape (nv,) [rad/s | m/s]; default the reference's q̇_d(0).
         dt: controller sampling period [s] (zero-order hold).
         substeps: RK4 steps of the plant per period (≥ 1).
         torque_disturbance: τ_d(t) [N·m | N] of Eq. (1), shape (nv,), subtracted from τ.
-        kicks: position disturbances of the plant (:class:`PositionKick`).
-        noise: measurement noise (:class:`MeasurementNoise`), seeded.
+        kicks: position disturbances of the plant (:class:`~scara_pin.sim.disturbances.PositionKick`).
+        noise: measurement noise (:class:`~scara_pin.sim.disturbances.MeasurementNoise`), seeded.
         torque_limit: None (no limit), :attr:`TorqueLimit.MODEL` (the URDF effort limits) or
             (nv,) [N·m | N]; τ is clipped to ±limit. Strings are not accepted (the former
             ``"model"`` is :attr:`TorqueLimit.MODEL`).
@@ -158,7 +160,7 @@ def simulate(
     vector_space = nq == nv  # every joint's configuration is a vector: q ⊕ dq = q + dq
     concatenate = np.concatenate
 
-    def deriv(x, t):
+    def deriv(x: np.ndarray, t: float) -> np.ndarray:
         """ẋ = (q̇, q̈) at x = (q, q̇), with the held torque (and τ_d(t))."""
         vv = x[nq:]
         if torque_disturbance is None:
@@ -166,8 +168,8 @@ def simulate(
         u = tau - np.asarray(torque_disturbance(t), dtype=float)
         return concatenate((vv, aba(model, data, x[:nq], vv, u)))
 
-    def on_manifold(x, dx):
-        """x ⊕ dx: q ⊕ dq on the configuration manifold, q̇ + dq̇."""
+    def on_manifold(x: np.ndarray, dx: np.ndarray) -> np.ndarray:
+        """The sum x ⊕ dx: q ⊕ dq on the configuration manifold, q̇ + dq̇."""
         return np.concatenate((pin.integrate(model, x[:nq], dx[:nv]), x[nq:] + dx[nv:]))
 
     plus = np.add if vector_space else on_manifold  # np.add(x, dx) is x + dx, without a Python call
@@ -261,7 +263,7 @@ def _within(error: float, bound: float) -> bool:
     return abs(error) <= bound
 
 
-def _torque_limit(plant: Robot, torque_limit) -> np.ndarray | None:
+def _torque_limit(plant: Robot, torque_limit: object) -> np.ndarray | None:
     if torque_limit is None:
         return None
     if torque_limit is TorqueLimit.MODEL:
@@ -280,10 +282,13 @@ def _torque_limit(plant: Robot, torque_limit) -> np.ndarray | None:
     return limit
 
 
-def _tabulated(reference, dt: float, n: int, nq: int, nv: int) -> tuple[np.ndarray, ...] | None:
-    """The (q_d, q̇_d, q̈_d) tables of the first n ticks, checked once, when ``reference`` is a
-    :class:`TabulatedReference` on this grid (same dt, at least n samples); else None (the
-    reference is then called every tick, which also raises for ticks off its grid)."""
+def _tabulated(reference: object, dt: float, n: int, nq: int, nv: int) -> tuple[np.ndarray, ...] | None:
+    """The (q_d, q̇_d, q̈_d) tables of the first n ticks, checked once, or None.
+
+    The tables when ``reference`` is a :class:`~scara_pin.control.references.TabulatedReference`
+    on this grid (same dt, at least n samples); else None (the reference is then called every
+    tick, which also raises for ticks off its grid).
+    """
     if not isinstance(reference, TabulatedReference) or len(reference.t) < n:
         return None
     if abs(reference.dt - dt) > 1e-12 * dt:

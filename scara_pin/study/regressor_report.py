@@ -3,11 +3,11 @@
 :func:`regressor_report` runs every check on seeded random states and returns plain data;
 :func:`format_report` renders it as the PASS/FAIL table. Each check has an expected outcome:
 the project's own identities must PASS; the paper's printed Eq. (15) is expected to FAIL
-where :func:`scara_pin.eq15.erratum` says so. The command exits with 0 when every outcome is
+where :func:`scara_pin.study.eq15.erratum` says so. The command exits with 0 when every outcome is
 the expected one.
 
 States: q uniform within the joint limits (free flyer: on the Lie group), q̇, q̇r, q̈r ~ N(0, 1)
-in SI units (:func:`scara_pin.model.regressor.random_sample`).
+in SI units (:func:`scara_pin.model.reduction.random_sample`).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import unicodedata
+from typing import TextIO
 
 import numpy as np
 
@@ -48,8 +49,14 @@ def with_random_armature(robot: Robot, gen: np.random.Generator) -> Robot:
 
 
 def printed_error(robot: Robot, *, samples: int = 200, seed: int = 7) -> dict:
-    """Eq. (15) as printed with the robot's base parameters (Table 1 for the nominal SCARA)
-    against Pinocchio's M q̈r + C q̇r + G.
+    """Eq. (15) as printed with the robot's base parameters against Pinocchio's M q̈r + C q̇r + G.
+
+    The base parameters are Table 1's for the nominal SCARA.
+
+    Args:
+        robot: the SCARA whose base parameters and dynamics are compared.
+        samples: number of seeded random states.
+        seed: seed of the states.
 
     Returns:
         ``relative`` per joint ‖e_i‖ / ‖τ_i‖ over the samples, ``overall`` ‖e‖ / ‖τ‖,
@@ -86,7 +93,7 @@ def identification(robot: Robot, *, samples: int = 500, seed: int = 11, noise_fr
     sqrt(diag(cov)), cov = (WᵀW)⁻¹ Wᵀ Σ W (WᵀW)⁻¹.
 
     Returns:
-        ``theta`` (true, :data:`scara_pin.sr.COLUMNS` order), ``noiseless_error``
+        ``theta`` (true, :data:`scara_pin.model.scara_regressor.COLUMNS` order), ``noiseless_error``
         max |θ̂ − θ| / max |θ|, ``noise_std`` per joint [N·m | N], ``estimate``, ``abs_error``,
         ``rel_error`` (None where θ = 0), ``std_error`` (predicted), and ``sigmas`` =
         max |θ̂ − θ| / standard error.
@@ -330,8 +337,16 @@ def format_report(report: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main_check_regressor(*, json_output: bool = False, out=None) -> int:
-    """``scara-pin check-regressor``: print the report; 0 when every outcome is as expected."""
+def main_check_regressor(*, json_output: bool = False, out: TextIO | None = None) -> int:
+    """``scara-pin check-regressor``: print the report; 0 when every outcome is as expected.
+
+    Args:
+        json_output: write the report as JSON instead of the table.
+        out: the stream written to; default ``sys.stdout``.
+
+    Returns:
+        The exit status: 0 when every outcome is the expected one, else 1.
+    """
     import json
     import sys
 
