@@ -35,7 +35,7 @@ from scara_pin.control.controller import ReferencePoint
 from scara_pin.control.references import JointReference, TabulatedReference
 from scara_pin.control.terminal_sliding import PAPER_RHO, TerminalSlidingController
 from scara_pin.model import scara_regressor as sr
-from scara_pin.sim.simulate import DEFAULT_SUBSTEPS, simulate
+from scara_pin.sim.simulator import DEFAULT_SUBSTEPS, simulate
 
 
 def per_call(func, number: int) -> float:

@@ -19,7 +19,7 @@ from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.references import JointSine, hold
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.model import kinetic_energy, potential_energy
-from scara_pin.sim.simulate import simulate
+from scara_pin.sim.simulator import simulate
 
 Q_MID = np.array([0.2, 1.5, 1.5, 0.0])
 

@@ -14,7 +14,7 @@ from bench_integrator import reference
 
 import scara_pin as sp
 from scara_pin.control.terminal_sliding import TerminalSlidingController
-from scara_pin.sim.simulate import simulate
+from scara_pin.sim.simulator import simulate
 
 
 def main() -> None:

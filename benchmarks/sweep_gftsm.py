@@ -19,7 +19,7 @@ from scara_pin.control.references import TabulatedReference
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.model import scara_regressor as sr
 from scara_pin.sim.metrics import settling_time, stationary_error
-from scara_pin.sim.simulate import simulate
+from scara_pin.sim.simulator import simulate
 from scara_pin.study.scenarios import initial_state, paper_scenarios
 
 

@@ -12,7 +12,6 @@ from numerics import derivative, jacobian_fd, random_configuration, random_state
 
 import scara_pin as sp
 from scara_pin.exceptions import NonFiniteError, ShapeError, SingularityWarning, UnreachableTargetError
-from scara_pin.model.inverse_kinematics import ScaraKinematics, inverse_kinematics
 from scara_pin.model.kinematics import (
     ELBOW_SINGULARITY_THRESHOLD,
     forward_kinematics,
@@ -20,6 +19,7 @@ from scara_pin.model.kinematics import (
     task_jacobian_derivative,
 )
 from scara_pin.model.scara import scara_geometry
+from scara_pin.model.scara_ik import ScaraKinematics, inverse_kinematics
 
 N_STATES = 30
 

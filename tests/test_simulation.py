@@ -13,7 +13,7 @@ from scara_pin.control.terminal_sliding import PAPER_LAMBDA, PAPER_P, TerminalSl
 from scara_pin.exceptions import NonFiniteError
 from scara_pin.model import TABLE1, kinetic_energy, potential_energy
 from scara_pin.sim.disturbances import MeasurementNoise, PositionKick
-from scara_pin.sim.simulate import TorqueLimit, simulate
+from scara_pin.sim.simulator import TorqueLimit, simulate
 
 Q_MID = np.array([0.2, 1.5, 1.5, 0.0])  # elbow at ~86°, well inside the limits
 # At q3 ≈ −0.46 rad the coupling of links 2 and 3 is strongest (MX3R cos q3 − MY3R sin q3 is

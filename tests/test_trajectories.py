@@ -28,9 +28,9 @@ from scara_pin.exceptions import (
     SingularityWarning,
     UnreachableTargetError,
 )
-from scara_pin.model.inverse_kinematics import inverse_kinematics
 from scara_pin.model.kinematics import ELBOW_SINGULARITY_THRESHOLD, forward_kinematics, task_jacobian
 from scara_pin.model.scara import scara_geometry
+from scara_pin.model.scara_ik import inverse_kinematics
 
 N_TIMES = 20
 PATHS = {"circle": PAPER_CIRCLE, "polyline": PAPER_POLYLINE, "hold": PAPER_HOLD}

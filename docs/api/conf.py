@@ -9,8 +9,8 @@ follows the ``from .x import name`` chain of each ``__init__.py`` to find the de
 the lists cannot drift from the code.
 
 The pages are written here rather than by autosummary's ``:recursive:`` because autosummary
-resolves ``scara_pin.sim.simulate`` to the function the package re-exports, not to the module
-of the same name (and likewise ``scara_pin.model.inverse_kinematics``), and would lose the module.
+resolves ``scara_pin.sim.simulator`` to the function the package re-exports, not to the module
+of the same name (and likewise ``scara_pin.model.scara_ik``), and would lose the module.
 
 No network, so no intersphinx. The docs env has the real optional extras (matplotlib, meshcat):
 nothing is mocked.

@@ -11,7 +11,7 @@ one as ``sliding_variable`` (shape (nv,)); the simulator records it.
 
 The contract of ``compute``: it runs every tick, so it does not validate. q is a finite float64
 array of shape (nq,), q̇ one of shape (nv,), and the reference a :class:`ReferencePoint` of
-finite float64 arrays (nq,), (nv,), (nv,); :func:`~scara_pin.sim.simulate.simulate` checks
+finite float64 arrays (nq,), (nv,), (nv,); :func:`~scara_pin.sim.simulator.simulate` checks
 the initial state and the reference once and the plant's state with one finite sum a tick
 (the check at the boundary, then a tight core: the house style). Gains and options are
 validated once, in the constructor. To call ``compute`` on untrusted values, pass them through

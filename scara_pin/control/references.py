@@ -22,9 +22,9 @@ from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector, is_vector, positive_scalar
 from ..exceptions import InvalidInputError
-from ..model.inverse_kinematics import ScaraKinematics, _check_not_singular
 from ..model.kinematics import Elbow, _elbow_sign, _task_jacobian_derivatives, _task_jacobians
 from ..model.robot import Robot
+from ..model.scara_ik import ScaraKinematics, _check_not_singular
 from .controller import ReferencePoint
 from .paths import TaskPath, _shape, _times
 

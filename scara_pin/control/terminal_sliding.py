@@ -48,7 +48,7 @@ the joint-wise part of the law (the errors, φ, φ', q̇r, q̈r, s, K s^r for a 
 on Python floats, which for a handful of joints is several times cheaper than a dozen numpy
 calls on 4-vectors, and a regressor with an ``unchecked`` attribute (as
 :func:`scara_pin.model.scara_regressor.regressor` has) is called through it, on lists. The
-powers |q̃|^p, |q̃|^(p−1), |s|^r are libm's ``pow`` (:func:`_magnitude_powers`), which differs
+powers |q̃|^p, |q̃|^(p−1), |s|^r are libm's ``pow`` (:func:`_phi`), which differs
 from numpy's SIMD ``power`` in the last bit for some arguments; every other operation is the
 same IEEE operation as the element-wise numpy law. The chattering reproduction runs amplify
 such a last-bit difference into their printed digits (docs/controllers.md, "Cost").

@@ -13,13 +13,13 @@ from .dynamics import (
     nonlinear_effects,
     potential_energy,
 )
-from .inverse_kinematics import ScaraKinematics, inverse_kinematics
 from .kinematics import ELBOW_SINGULARITY_THRESHOLD, forward_kinematics, task_jacobian, task_jacobian_derivative
 from .parameters import BASE_PARAMETER_NAMES, NOMINAL_BASE, TABLE1, Payload, perturb
 from .reduction import BaseParameters, base_parameters, base_regressor_function, identify
 from .regressor import slotine_li_regressor, standard_parameter_names, standard_parameters, torque_regressor
 from .robot import Robot, load_example_robot, load_urdf
 from .scara import load_scara, load_scara_from_xml, scara_base_parameters, scara_geometry
+from .scara_ik import ScaraKinematics, inverse_kinematics
 from .urdf_check import check_urdf
 
 __all__ = [

@@ -33,7 +33,7 @@ of SCARA controllers, e.g. Schneider's ``ET_ArmConfiguration``).
 
 Singularity. :data:`ELBOW_SINGULARITY_THRESHOLD` = 0.1 rad: a target that needs |q2| below it
 is reachable (the inverse kinematics returns it) but
-:func:`~scara_pin.model.inverse_kinematics.inverse_kinematics` warns with
+:func:`~scara_pin.model.scara_ik.inverse_kinematics` warns with
 :class:`~scara_pin.exceptions.SingularityWarning`, because there the planar part of J has a
 condition number above ≈ 49 and joint rates blow up as 1/sin q2; the joint references of
 :mod:`scara_pin.control.references`, which invert J, raise

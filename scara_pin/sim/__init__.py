@@ -4,7 +4,7 @@ from . import metrics
 from .disturbances import MeasurementNoise, PositionKick
 from .plants import perturbed_plant, random_plants, scara_plant
 from .results import SimulationResult
-from .simulate import DEFAULT_SUBSTEPS, TorqueLimit, simulate
+from .simulator import DEFAULT_SUBSTEPS, TorqueLimit, simulate
 
 __all__ = [
     "DEFAULT_SUBSTEPS",

@@ -1,10 +1,10 @@
 """What disturbs a run besides the plant's own parameters: position kicks and measurement noise.
 
 The torque disturbance τ_d(t) of the paper's Eq. (1) is a callable passed to
-:func:`~scara_pin.sim.simulate.simulate`. Both classes check their fields on construction
+:func:`~scara_pin.sim.simulator.simulate`. Both classes check their fields on construction
 (:class:`~scara_pin.exceptions.InvalidInputError` naming the field) and store them as plain
 Python numbers, so a simulation never re-checks them; the joint index against the robot's nv
-is checked by :func:`~scara_pin.sim.simulate.simulate`, which knows the robot.
+is checked by :func:`~scara_pin.sim.simulator.simulate`, which knows the robot.
 """
 
 from __future__ import annotations

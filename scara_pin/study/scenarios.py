@@ -41,14 +41,14 @@ from ..control.references import JointReference, TabulatedReference
 from ..control.terminal_sliding import PAPER_RHO, TerminalSlidingController
 from ..exceptions import InvalidInputError
 from ..model import scara_regressor as sr
-from ..model.inverse_kinematics import inverse_kinematics
 from ..model.robot import Robot
 from ..model.scara import load_scara
+from ..model.scara_ik import inverse_kinematics
 from ..sim.disturbances import PositionKick
 from ..sim.metrics import corner_error, peak_to_peak_joint_error, stationary_error, transient_error
 from ..sim.plants import perturbed_plant
 from ..sim.results import SimulationResult
-from ..sim.simulate import simulate
+from ..sim.simulator import simulate
 from . import eq15
 
 #: The paper's reported numbers (NOTES.md): experiment → metric → controller → value [m | rad].
