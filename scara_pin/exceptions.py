@@ -11,12 +11,17 @@ The tree says what went wrong::
     ├── InvalidInputError (ValueError)      an argument has the wrong value
     │   ├── ShapeError                       … the wrong shape
     │   ├── NonFiniteError                   … NaN or infinite entries
+    │   │   └── NonFiniteResultError         … finite inputs, a non-finite result
     │   ├── GainError                        … a controller gain out of range
     │   ├── UnreachableTargetError           … a target outside the workspace
     │   ├── SingularityError                 … a target at a singularity
     │   └── NotAScaraError                   … a robot without the SCARA's structure
     ├── URDFError (ValueError)               a URDF file is malformed
+    │   ├── URDFLimitError                   … too large or too deep to load safely
+    │   ├── URDFLoopError                    … its joints do not form one tree
+    │   ├── URDFMimicError                   … it has <mimic> joints (not supported)
     │   └── URDFInertialError *              … its own <inertial> is impossible
+    │       └── URDFMasslessBodyError        … a moving body without mass
     ├── PhysicalConsistencyError (ValueError) inertial parameters no rigid body has
     │   └── URDFInertialError *
     ├── SimulationDivergedError (RuntimeError)
@@ -79,6 +84,29 @@ class NonFiniteError(InvalidInputError):
     """An array argument holds NaN or infinite entries."""
 
 
+class NonFiniteResultError(NonFiniteError):
+    """Finite inputs gave a non-finite result: they are beyond the model's numerical range.
+
+    Raised by the checked public functions of :mod:`scara_pin.model` (e.g. an acceleration of
+    1e154 makes products overflow). ``argument`` names the inputs, ``value`` is the largest
+    magnitude among their entries.
+
+    Attributes:
+        function: the function that computed the result, e.g. ``"inverse_dynamics"``.
+        magnitude: the largest |entry| of the inputs (also ``value``).
+    """
+
+    def __init__(self, function: str, arguments: tuple[str, ...], magnitude: float) -> None:
+        self.function = function
+        self.magnitude = magnitude
+        super().__init__(
+            ", ".join(arguments),
+            magnitude,
+            "inputs within the model's numerical range (the largest |entry| is shown)",
+            f"{function}: finite inputs gave a non-finite result: the inputs are beyond the model's numerical range",
+        )
+
+
 class GainError(InvalidInputError):
     """A controller gain is invalid (not positive definite, exponent out of range, ...)."""
 
@@ -110,6 +138,45 @@ class URDFError(_SourcedError):
     """
 
 
+class URDFLimitError(URDFError):
+    """A URDF is larger or deeper than scara-pin loads (see :mod:`scara_pin.model.urdf_check`).
+
+    The limits stay well below where Pinocchio's recursive URDF parser overflows the stack and
+    crashes the process (near 3,700 links in a chain with an 8 MB stack).
+
+    Attributes:
+        quantity: what was counted: ``"bytes"``, ``"links"``, ``"joints"`` or ``"depth"``.
+        count: how many the file has (for ``"depth"``: at least this many).
+        limit: the largest number allowed.
+    """
+
+    def __init__(self, source: str, quantity: str, count: int, limit: int, reason: str) -> None:
+        self.quantity = quantity
+        self.count = count
+        self.limit = limit
+        super().__init__(source, None, f"{quantity}: expected at most {limit}, got {count} ({reason})", value=count)
+
+
+class URDFLoopError(URDFError):
+    """A URDF's joints do not form one tree.
+
+    A link with two parents, a joint from a link to itself, no root, or links in a cycle
+    detached from the root. ``element`` is the link or joint.
+    """
+
+
+class URDFMimicError(URDFError):
+    """A URDF has a ``<mimic>`` joint, which scara-pin refuses (``element`` is that joint).
+
+    Attributes:
+        mimicked: the name of the joint it mimics (also ``value``).
+    """
+
+    def __init__(self, source: str, element: str, mimicked: str, fault: str) -> None:
+        self.mimicked = mimicked
+        super().__init__(source, element, fault, value=mimicked)
+
+
 class PhysicalConsistencyError(_SourcedError):
     """Inertial parameters that no rigid body can have (mass ≤ 0, inertia not PD, triangle).
 
@@ -129,6 +196,30 @@ class URDFInertialError(URDFError, PhysicalConsistencyError):
 
     Both a bad file and an impossible body (see the module docstring).
     """
+
+
+class URDFMasslessBodyError(URDFInertialError):
+    """A body moved by a joint has no mass (no ``<inertial>``, or mass 0).
+
+    Its joint's row of M(q) can vanish, and forward dynamics returns NaN. ``element`` is the
+    moving link; links fixed to it belong to its body and are counted with it.
+
+    Attributes:
+        joint: the joint that moves the body.
+        links: the links of the body (the moving link, then those fixed to it).
+    """
+
+    def __init__(self, source: str, link: str, joint: str, links: tuple[str, ...]) -> None:
+        self.joint = joint
+        self.links = links
+        fixed = f" and the links fixed to it {list(links[1:])}" if len(links) > 1 else ""
+        super().__init__(
+            source,
+            link,
+            f"the body moved by joint {joint!r} (this link{fixed}) has no mass: M(q) would be singular "
+            "and forward dynamics NaN; expected an <inertial> with mass > 0",
+            value=0.0,
+        )
 
 
 class NotAScaraError(InvalidInputError):

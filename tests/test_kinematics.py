@@ -157,9 +157,7 @@ def test_ik_reads_the_tool_offset_and_base_from_the_model(scara):
     psi = gen.uniform(-np.pi, np.pi)
     placement = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, psi), np.array([a, b, h]))
     fid = model.addFrame(pin.Frame("offset_tool", 4, placement, pin.FrameType.OP_FRAME))
-    robot = sp.Robot(
-        name="offset", model=model, data=model.createData(), tool_frame="offset_tool", tool_frame_id=fid, source="test"
-    )
+    robot = sp.Robot(name="offset", model=model, tool_frame="offset_tool", tool_frame_id=fid, source="test")
     geom = ScaraKinematics.from_robot(robot)
     assert geom.tool_xy == pytest.approx((a, b)) and geom.tool_yaw == pytest.approx(psi)
     for q in _regular_configurations(robot, gen, n=15, factor=2.0):
@@ -172,7 +170,7 @@ def test_ik_rejects_a_tilted_tool_frame(scara):
     model = scara.model.copy()
     placement = pin.SE3(pin.utils.rpyToMatrix(0.3, 0.0, 0.0), np.zeros(3))
     fid = model.addFrame(pin.Frame("tilted", 4, placement, pin.FrameType.OP_FRAME))
-    robot = sp.Robot(name="t", model=model, data=model.createData(), tool_frame="tilted", tool_frame_id=fid, source="x")
+    robot = sp.Robot(name="t", model=model, tool_frame="tilted", tool_frame_id=fid, source="x")
     with pytest.raises(sp.InvalidInputError, match="z axis is vertical"):
         inverse_kinematics(robot, forward_kinematics(robot, np.array([0.1, 1.0, 0.2, 0.0])))
 

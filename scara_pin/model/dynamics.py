@@ -34,6 +34,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import as_vector
+from ..exceptions import InvalidInputError
 from .robot import Robot
 
 #: M(q), (nv, nv), full and symmetric: ``mass(model, data, q)`` (CRBA).
@@ -144,7 +145,10 @@ def forward_dynamics(robot: Robot, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -
         tau: joint torques τ, shape (nv,) [N·m | N].
     """
     q, v, tau = _q(robot, q), _v(robot, "v", v), _v(robot, "tau", tau)
-    return aba(robot.model, robot.data, q, v, tau)
+    try:
+        return aba(robot.model, robot.data, q, v, tau)
+    except RuntimeError as exc:  # a model ABA does not support (mimic joints)
+        raise InvalidInputError("robot", robot.name, "a model Pinocchio's ABA supports", str(exc)) from None
 
 
 def nonlinear_effects(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import logging
 import os
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
@@ -21,8 +21,8 @@ import pinocchio as pin
 
 from .._optional import require
 from .._validation import as_vector
-from ..exceptions import InvalidInputError, URDFError
-from .urdf_check import check_urdf
+from ..exceptions import InvalidInputError, URDFError, URDFMasslessBodyError
+from .urdf_check import check_urdf, check_urdf_limits
 
 log = logging.getLogger(__name__)
 
@@ -37,10 +37,16 @@ _NO_PARAMETERS: Mapping[str, float] = MappingProxyType({})
 class Robot:
     """A robot: Pinocchio model and data, tool frame, nominal parameters.
 
+    Thread safety: a Robot may be shared between threads. Every Pinocchio algorithm writes its
+    results into a ``pin.Data``, so one data shared by two threads mixes their numbers; here
+    :attr:`data` is per thread (a ``threading.local`` holding ``model.createData()``, made on a
+    thread's first access), so two threads never write into the same one. The model itself is
+    only read by the algorithms; editing it (``model.inertias[j] = …``) while another thread
+    computes with it is the caller's to synchronise.
+
     Attributes:
         name: a short name.
         model: the Pinocchio model (joint order = ``model.names[1:]``).
-        data: a Pinocchio data for ``model`` (scratch space; not thread-safe).
         tool_frame: name of the frame whose position the task-space functions use.
         tool_frame_id: its index in ``model.frames``.
         source: the URDF path, or ``"<string>"``.
@@ -52,12 +58,27 @@ class Robot:
 
     name: str
     model: pin.Model
-    data: pin.Data
     tool_frame: str
     tool_frame_id: int
     source: str
     package_dirs: tuple[str, ...] = ()
     parameters_fn: ParametersFn | None = field(default=None, repr=False)
+    _local: threading.local = field(default_factory=threading.local, init=False, repr=False)
+
+    @property
+    def data(self) -> pin.Data:
+        """This thread's Pinocchio data for ``model`` (scratch space of the algorithms).
+
+        One per thread, created by ``model.createData()`` on the thread's first access and
+        kept for the thread's lifetime; the same object at every access from that thread.
+        An access costs about 0.1 µs (``benchmarks/bench_urdf.py``); hot loops may still read
+        it once into a local.
+        """
+        try:
+            return self._local.data
+        except AttributeError:
+            data = self._local.data = self.model.createData()
+            return data
 
     @property
     def parameters(self) -> Mapping[str, float]:
@@ -90,7 +111,7 @@ class Robot:
         return [self.model.names[i] for i in range(1, self.model.njoints) if self.model.nvs[i] > 0]
 
     def copy(self, *, name: str | None = None) -> Robot:
-        """An independent copy (own model and data), e.g. a plant to perturb.
+        """An independent copy (own model and per-thread data), e.g. a plant to perturb.
 
         Its ``parameters`` follow its own model.
 
@@ -104,7 +125,6 @@ class Robot:
         return Robot(
             name=name or self.name,
             model=model,
-            data=model.createData(),
             tool_frame=self.tool_frame,
             tool_frame_id=self.tool_frame_id,
             source=self.source,
@@ -129,8 +149,13 @@ def load_urdf(
     name: str | None = None,
     check: bool = True,
     parameters_fn: ParametersFn | None = None,
+    mimic: bool = False,
 ) -> Robot:
     """Load a URDF into a :class:`Robot`.
+
+    The file's size, depth and tree structure are always checked first (so that Pinocchio's
+    parser cannot crash the process: :mod:`scara_pin.model.urdf_check`); ``check`` adds the
+    rest of :func:`~scara_pin.model.urdf_check.check_urdf`.
 
     Args:
         path: the URDF file.
@@ -143,28 +168,52 @@ def load_urdf(
         name: the robot's name (default: the URDF's).
         check: parse with yourdfpy and check the file first (see :func:`~scara_pin.model.urdf_check.check_urdf`).
         parameters_fn: derives ``Robot.parameters`` from the robot (default: none).
+        mimic: load ``<mimic>`` joints as Pinocchio's mimic joints (nv then counts only the
+            primary joints, and Pinocchio 4.1 has no forward dynamics or torque regressor for
+            the model); without it a file with ``<mimic>`` is refused.
 
     Returns:
         The robot, its model built by Pinocchio.
 
     Raises:
-        URDFError: the file is malformed; URDFInertialError (also a PhysicalConsistencyError)
-            when a link's inertial is physically impossible.
-        InvalidInputError: missing file, unknown tool frame, wrong armature shape.
+        URDFError: the file is malformed (its subclasses: URDFLimitError, too large or too
+            deep; URDFLoopError, not one tree; URDFMimicError, a ``<mimic>`` joint);
+            URDFInertialError (also a PhysicalConsistencyError) when a link's inertial is
+            physically impossible, URDFMasslessBodyError when a moving body has no mass.
+        InvalidInputError: ``path`` not a path or no file, unknown tool frame, wrong armature
+            shape.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise InvalidInputError("path", str(path), "an existing URDF file")
+    if not isinstance(path, str | os.PathLike):
+        raise InvalidInputError("path", path, "a path (str or os.PathLike) to a URDF file")
     if check:
-        check_urdf(path)
+        check_urdf(path, mimic=mimic)
+    else:
+        check_urdf_limits(path, mimic=mimic)
+    source = os.fspath(path)
     try:
         if floating_base:
-            model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+            model = pin.buildModelFromUrdf(source, pin.JointModelFreeFlyer(), mimic=mimic)
         else:
-            model = pin.buildModelFromUrdf(str(path))
+            model = pin.buildModelFromUrdf(source, mimic=mimic)
     except (RuntimeError, ValueError) as exc:
-        raise URDFError(str(path), None, f"Pinocchio cannot build a model from it: {exc}") from None
-    return finish_robot(model, str(path), tool_frame, package_dirs, armature, name, parameters_fn)
+        raise URDFError(source, None, f"Pinocchio cannot build a model from it: {exc}") from None
+    _check_body_masses(model, source)
+    return finish_robot(model, source, tool_frame, package_dirs, armature, name, parameters_fn)
+
+
+def _check_body_masses(model: pin.Model, source: str) -> None:
+    """Every body of the built model has mass > 0 (after Pinocchio merged the fixed links).
+
+    :func:`~scara_pin.model.urdf_check.check_urdf` checks the file's bodies; this also covers
+    a free-flyer base (the root link's body, which no URDF joint moves) and ``check=False``.
+
+    Raises:
+        URDFMasslessBodyError: naming the body's link and its joint.
+    """
+    for j in range(1, model.njoints):
+        if not model.inertias[j].mass > 0:
+            links = tuple(f.name for f in model.frames if f.parentJoint == j and f.type == pin.FrameType.BODY)
+            raise URDFMasslessBodyError(source, links[0] if links else model.names[j], model.names[j], links[:1])
 
 
 def finish_robot(
@@ -189,7 +238,7 @@ def finish_robot(
         parameters_fn: derives ``Robot.parameters`` from the robot, or None.
 
     Returns:
-        The robot, with a fresh ``data`` for ``model``.
+        The robot (its per-thread ``data`` made on first access).
 
     Raises:
         InvalidInputError: wrong armature shape, a negative rotor inertia, or an unknown
@@ -209,7 +258,6 @@ def finish_robot(
     return Robot(
         name=name or model.name,
         model=model,
-        data=model.createData(),
         tool_frame=tool_frame,
         tool_frame_id=model.getFrameId(tool_frame),
         source=source,
@@ -222,7 +270,8 @@ def load_example_robot(name: str, *, tool_frame: str | None = None) -> Robot:
     """A robot shipped by example-robot-data (e.g. ``"ur5"``, ``"panda"``, ``"solo12"``).
 
     Loaded through :func:`load_urdf` from the package's URDF, with a free-flyer base where the
-    package declares one.
+    package declares one, and ``<mimic>`` joints as Pinocchio's mimic joints (panda's second
+    finger mimics the first: nv = 8, and Pinocchio has no forward dynamics for it).
 
     Args:
         name: the robot's name in example-robot-data's ``ROBOTS``.
@@ -248,4 +297,5 @@ def load_example_robot(name: str, *, tool_frame: str | None = None) -> Robot:
         package_dirs=[loader.model_path, os.path.normpath(os.path.join(loader.model_path, "..", ".."))],
         floating_base=bool(loader.free_flyer),
         name=name,
+        mimic=True,
     )
