@@ -324,3 +324,48 @@ def test_bad_inputs_name_the_argument(scara, example_robots):
         bp.identify(np.ones((3, 4, 2)), np.ones((3, 4)))
     with pytest.raises(ShapeError, match=r"^tau:"):
         bp.identify(np.ones((3, 4, 2)), np.ones((3, 3)))
+
+
+# Issue 13, item 11: samples=1 gave rank 6 and tolerance=1e-300 rank 17; the true rank is 11.
+
+
+def test_too_few_samples_are_refused_with_the_rule(scara):
+    with pytest.raises(sp.InvalidInputError, match=r"^samples: expected an integer ≥ 6, got 1 \(W must have") as info:
+        bp.base_parameters(scara, samples=1)
+    assert "8 a sample for kind='both'" in str(info.value) and "44 standard parameters" in str(info.value)
+    with pytest.raises(sp.InvalidInputError, match=r"^samples: expected an integer ≥ 11, got 10"):
+        bp.base_parameters(scara, kind="torque", samples=10)
+    for bad in (True, 6.0, "6"):
+        with pytest.raises(sp.InvalidInputError, match=r"^samples:"):
+            bp.base_parameters(scara, samples=bad)
+
+
+def test_the_fewest_samples_allowed_reach_the_true_rank(scara):
+    assert bp.base_parameters(scara, samples=6).rank == 11
+    assert bp.base_parameters(scara, kind="torque", samples=11).rank == 11
+
+
+@pytest.mark.parametrize("tolerance", [1e-300, 1e-13, 2e-3, 0.5, float("nan"), True, "1e-8"])
+def test_a_tolerance_outside_the_gap_is_refused(scara, tolerance):
+    with pytest.raises(sp.InvalidInputError, match=r"^tolerance: expected a number in \[1e-12, 0.001\]"):
+        bp.base_parameters(scara, tolerance=tolerance)
+
+
+@pytest.mark.parametrize("tolerance", bp.TOLERANCE_RANGE)
+def test_the_tolerance_range_ends_give_the_true_rank(scara, tolerance):
+    assert bp.base_parameters(scara, tolerance=tolerance).rank == 11
+
+
+def test_regressors_of_finite_inputs_beyond_the_range_raise_a_named_error(scara):
+    from scara_pin.exceptions import NonFiniteResultError
+
+    z, big = np.zeros(4), np.full(4, 1e154)
+    with pytest.raises(NonFiniteResultError, match=r"^q, v, v_ref, a_ref: .*slotine_li_regressor: finite inputs"):
+        rg.slotine_li_regressor(scara, z, big, big, big)
+    with pytest.raises(NonFiniteResultError, match=r"^q, v, a: .*torque_regressor: finite inputs"):
+        rg.torque_regressor(scara, z, big, big)
+    with pytest.raises(NonFiniteResultError, match=r"^q, v, v_ref, a_ref: .*\(regressor: finite inputs"):
+        sr.regressor(np.full(4, 1e308), big, big, big)
+    base = bp.base_parameters(scara)
+    with pytest.raises(NonFiniteResultError, match=r"BaseParameters.parameters: finite inputs"):
+        base.parameters(np.full(44, 1e308))
