@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .exceptions import InvalidInputError, NonFiniteError, ShapeError
+from .exceptions import InvalidInputError, NonFiniteError, NonFiniteResultError, ShapeError
 
 
 def as_array(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndarray:
@@ -78,6 +78,38 @@ def is_finite_vector(value: np.ndarray) -> bool:
     costs a fraction of ``np.all(np.isfinite(value))`` on short vectors.
     """
     return math.isfinite(sum(value.tolist())) or bool(np.isfinite(value).all())
+
+
+def finite_result(function: str, result: np.ndarray, names: tuple[str, ...], *inputs: np.ndarray) -> np.ndarray:
+    """``result`` itself when every entry is finite; else raise :class:`NonFiniteResultError`.
+
+    The output check of the public model functions, whose inputs were checked finite: a
+    non-finite result then means the inputs overflowed the model's arithmetic (an entry near
+    1e154 squared). The check is the fast sum of :func:`as_array` (the full check only when the
+    sum overflows); the inputs are looked at only to report their magnitude.
+
+    Args:
+        function: the public function's name, for the message.
+        result: its result, a float64 ndarray of any shape.
+        names: the names of its array arguments, for the message.
+        inputs: those arguments (checked arrays).
+
+    Returns:
+        ``result``.
+
+    Raises:
+        NonFiniteResultError: naming ``function``, ``names`` and the largest |entry| of ``inputs``.
+    """
+    if math.isfinite(_sum(result)) or bool(np.isfinite(result).all()):
+        return result
+    raise NonFiniteResultError(function, names, max((float(np.abs(x).max()) for x in inputs if x.size), default=0.0))
+
+
+def finite_scalar_result(function: str, result: float, names: tuple[str, ...], *inputs: np.ndarray) -> float:
+    """:func:`finite_result` for a scalar result."""
+    if math.isfinite(result):
+        return result
+    raise NonFiniteResultError(function, names, max((float(np.abs(x).max()) for x in inputs if x.size), default=0.0))
 
 
 _FLOAT = np.dtype(np.float64)

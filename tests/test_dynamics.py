@@ -9,7 +9,7 @@ from numerics import derivative, random_state, rng
 
 import scara_pin as sp
 from scara_pin._validation import as_array, as_vector, is_finite_vector
-from scara_pin.exceptions import NonFiniteError, ShapeError
+from scara_pin.exceptions import NonFiniteError, NonFiniteResultError, ShapeError
 from scara_pin.model import dynamics as dy
 from scara_pin.model import kinetic_energy, nonlinear_effects, potential_energy
 
@@ -189,3 +189,43 @@ def test_fast_validation_path_keeps_the_slow_paths_conversions():
         np.testing.assert_array_equal(out, [0.0, 1.0, 2.0, 3.0])
     with pytest.raises(ShapeError, match=r"^q: expected an array of shape \(4,\)"):
         as_vector("q", np.zeros((4, 1)), 4)
+
+
+# Issue 13, item 11: finite inputs near 1e154 gave inf or NaN outputs with no error.
+_BIG = 1e154
+
+
+@pytest.mark.parametrize(
+    ("function", "arguments"),
+    [
+        (dy.inverse_dynamics, ("q", "v", "a")),
+        (dy.forward_dynamics, ("q", "v", "tau")),
+        (dy.coriolis_matrix, ("q", "v")),
+        (nonlinear_effects, ("q", "v")),
+        (kinetic_energy, ("q", "v")),
+    ],
+)
+def test_finite_inputs_beyond_the_numerical_range_raise_a_named_error(scara, function, arguments):
+    args = [np.full(4, _BIG)] * len(arguments)
+    with pytest.raises(NonFiniteResultError, match=rf"^{', '.join(arguments)}: expected inputs within") as info:
+        function(scara, *args)
+    err = info.value
+    assert err.function == function.__name__ and err.magnitude == _BIG
+    assert "finite inputs gave a non-finite result: the inputs are beyond the model's numerical range" in str(err)
+    assert isinstance(err, NonFiniteError) and isinstance(err, sp.ScaraPinError)
+
+
+def test_the_checked_functions_stay_finite_inside_the_range(scara):
+    q, v = np.full(4, 1e3), np.full(4, 1e3)
+    for value in (dy.mass_matrix(scara, q), dy.gravity(scara, q), dy.inverse_dynamics(scara, q, v, v)):
+        assert np.all(np.isfinite(value))
+    assert np.isfinite(potential_energy(scara, q)) and np.isfinite(kinetic_energy(scara, q, v))
+
+
+def test_finite_result_falls_back_to_the_full_check_on_an_overflowing_sum():
+    from scara_pin._validation import finite_result
+
+    huge = np.array([[1e308, 1e308], [1e308, 1e308]])  # the sum overflows, every entry is finite
+    assert finite_result("f", huge, ("x",), huge) is huge
+    with pytest.raises(NonFiniteResultError, match=r"^x: .* got 1e\+308 \(f: finite inputs"):
+        finite_result("f", np.array([np.inf]), ("x",), huge)

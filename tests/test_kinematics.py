@@ -373,3 +373,14 @@ def test_jacobian_determinant_vanishes_only_with_sin_q2(scara):
     d2, d3 = scara_geometry(scara)
     for q in (random_configuration(scara, rng(114)) for _ in range(N_STATES)):
         np.testing.assert_allclose(np.linalg.det(task_jacobian(scara, q)), -d2 * d3 * math.sin(q[1]), atol=1e-14)
+
+
+def test_huge_finite_inputs_give_named_errors_or_finite_results(scara):
+    """Issue 13, item 11: finite inputs near 1e154 (or 1e308) never give inf or NaN silently."""
+    for big in (1e154, 1e308):
+        pose = np.array([big, big, 0.2, 0.0])
+        with pytest.raises(sp.ScaraPinError):
+            inverse_kinematics(scara, pose)
+        q = np.array([big, big, big, big])
+        for value in (forward_kinematics(scara, q), sp.model.task_jacobian(scara, q)):
+            assert np.all(np.isfinite(value))

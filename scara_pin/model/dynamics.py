@@ -24,16 +24,21 @@ The public functions
 :func:`mass_matrix`, :func:`coriolis_matrix`, :func:`gravity`, :func:`inverse_dynamics`,
 :func:`forward_dynamics`, … take the :class:`~scara_pin.model.robot.Robot` first, validate
 their arguments once (shape and finiteness, naming the argument: :mod:`scara_pin._validation`,
-whose fast path costs well under a microsecond for a float64 array), then call the core.
+whose fast path costs well under a microsecond for a float64 array), then call the core, then
+check that the result is finite (:func:`scara_pin._validation.finite_result`: finite inputs
+near 1e154 overflow, and a non-finite result raises
+:class:`~scara_pin.exceptions.NonFiniteResultError`).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import as_vector
+from .._validation import as_vector, finite_result, finite_scalar_result
 from ..exceptions import InvalidInputError
 from .robot import Robot
 
@@ -93,7 +98,12 @@ def mass_matrix(robot: Robot, q: ArrayLike) -> np.ndarray:
         robot: the robot (its model and data).
         q: configuration, shape (nq,) [rad | m].
     """
-    return mass(robot.model, robot.data, _q(robot, q))
+    model = robot.model
+    q = as_vector("q", q, model.nq)
+    m = mass(model, robot.data, q)
+    if math.isfinite(sum(m.ravel().tolist())):  # finite_result's fast path, inlined: M is hot
+        return m
+    return finite_result("mass_matrix", m, ("q",), q)
 
 
 def coriolis_matrix(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
@@ -109,7 +119,7 @@ def coriolis_matrix(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         [N·m | N].
     """
     q, v = _q(robot, q), _v(robot, "v", v)
-    return coriolis(robot.model, robot.data, q, v)
+    return finite_result("coriolis_matrix", coriolis(robot.model, robot.data, q, v), ("q", "v"), q, v)
 
 
 def gravity(robot: Robot, q: ArrayLike) -> np.ndarray:
@@ -119,7 +129,8 @@ def gravity(robot: Robot, q: ArrayLike) -> np.ndarray:
         robot: the robot (its model and data).
         q: configuration, shape (nq,) [rad | m].
     """
-    return generalized_gravity(robot.model, robot.data, _q(robot, q))
+    q = _q(robot, q)
+    return finite_result("gravity", generalized_gravity(robot.model, robot.data, q), ("q",), q)
 
 
 def inverse_dynamics(robot: Robot, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> np.ndarray:
@@ -132,7 +143,7 @@ def inverse_dynamics(robot: Robot, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> 
         a: acceleration q̈, shape (nv,) [rad/s² | m/s²].
     """
     q, v, a = _q(robot, q), _v(robot, "v", v), _v(robot, "a", a)
-    return rnea(robot.model, robot.data, q, v, a)
+    return finite_result("inverse_dynamics", rnea(robot.model, robot.data, q, v, a), ("q", "v", "a"), q, v, a)
 
 
 def forward_dynamics(robot: Robot, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> np.ndarray:
@@ -146,9 +157,10 @@ def forward_dynamics(robot: Robot, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -
     """
     q, v, tau = _q(robot, q), _v(robot, "v", v), _v(robot, "tau", tau)
     try:
-        return aba(robot.model, robot.data, q, v, tau)
+        a = aba(robot.model, robot.data, q, v, tau)
     except RuntimeError as exc:  # a model ABA does not support (mimic joints)
         raise InvalidInputError("robot", robot.name, "a model Pinocchio's ABA supports", str(exc)) from None
+    return finite_result("forward_dynamics", a, ("q", "v", "tau"), q, v, tau)
 
 
 def nonlinear_effects(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
@@ -160,7 +172,7 @@ def nonlinear_effects(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         v: velocity q̇, shape (nv,) [rad/s | m/s].
     """
     q, v = _q(robot, q), _v(robot, "v", v)
-    return pin.nonLinearEffects(robot.model, robot.data, q, v)
+    return finite_result("nonlinear_effects", pin.nonLinearEffects(robot.model, robot.data, q, v), ("q", "v"), q, v)
 
 
 def kinetic_energy(robot: Robot, q: ArrayLike, v: ArrayLike) -> float:
@@ -172,7 +184,9 @@ def kinetic_energy(robot: Robot, q: ArrayLike, v: ArrayLike) -> float:
         v: velocity q̇, shape (nv,) [rad/s | m/s].
     """
     q, v = _q(robot, q), _v(robot, "v", v)
-    return float(0.5 * v @ mass(robot.model, robot.data, q) @ v)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, named
+        energy = float(0.5 * v @ mass(robot.model, robot.data, q) @ v)
+    return finite_scalar_result("kinetic_energy", energy, ("q", "v"), q, v)
 
 
 def potential_energy(robot: Robot, q: ArrayLike) -> float:
@@ -182,4 +196,6 @@ def potential_energy(robot: Robot, q: ArrayLike) -> float:
         robot: the robot (its model and data).
         q: configuration, shape (nq,) [rad | m].
     """
-    return float(pin.computePotentialEnergy(robot.model, robot.data, _q(robot, q)))
+    q = _q(robot, q)
+    energy = float(pin.computePotentialEnergy(robot.model, robot.data, q))
+    return finite_scalar_result("potential_energy", energy, ("q",), q)

@@ -49,7 +49,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import as_array
+from .._validation import as_array, finite_result
 from ..exceptions import InvalidInputError, ShapeError
 from .robot import Robot
 
@@ -126,6 +126,7 @@ def forward_kinematics(robot: Robot, q: ArrayLike) -> np.ndarray:
         pin.forwardKinematics(model, data, qi)
         pin.updateFramePlacement(model, data, fid)
         out[i] = _pose_of_frame(robot)
+    finite_result("forward_kinematics", out, ("q",), qs)
     return out[0] if single else out
 
 
@@ -149,7 +150,7 @@ def task_jacobian(robot: Robot, q: ArrayLike) -> np.ndarray:
         ShapeError, NonFiniteError: bad ``q``.
     """
     qs, single = _rows("q", q, robot.model.nq)
-    out = _task_jacobians(robot, qs)
+    out = finite_result("task_jacobian", _task_jacobians(robot, qs), ("q",), qs)
     return out[0] if single else out
 
 
@@ -189,7 +190,7 @@ def task_jacobian_derivative(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.nda
     vs, single_v = _rows("v", v, robot.model.nv)
     if qs.shape[0] != vs.shape[0] or single != single_v:
         raise ShapeError("v", v, f"as many rows as q ({qs.shape[0]})", f"shape {np.shape(v)}")
-    out = _task_jacobian_derivatives(robot, qs, vs)
+    out = finite_result("task_jacobian_derivative", _task_jacobian_derivatives(robot, qs, vs), ("q", "v"), qs, vs)
     return out[0] if single else out
 
 

@@ -53,7 +53,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import as_vector
+from .._validation import as_vector, finite_result
 from ..exceptions import InvalidInputError
 from .dynamics import reference_torque
 from .robot import Robot
@@ -116,8 +116,12 @@ def torque_regressor(robot: Robot, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> 
         Y [units of τ per unit of π: N·m/kg, …]; rows in model order.
     """
     q, v, a = _state(robot, q, v=v, a=a)
-    body = pin.computeJointTorqueRegressor(robot.model, robot.data, q, v, a)
-    return np.hstack([body, np.diag(a)])
+    try:
+        body = pin.computeJointTorqueRegressor(robot.model, robot.data, q, v, a)
+    except RuntimeError as exc:  # a model the regressor does not support (mimic joints)
+        expected = "a model Pinocchio's torque regressor supports"
+        raise InvalidInputError("robot", robot.name, expected, str(exc)) from None
+    return finite_result("torque_regressor", np.hstack([body, np.diag(a)]), ("q", "v", "a"), q, v, a)
 
 
 def slotine_li_regressor(
@@ -143,13 +147,15 @@ def slotine_li_regressor(
         InvalidInputError: a wrong shape or a non-finite entry (named), an unknown method.
     """
     q, v, v_ref, a_ref = _state(robot, q, v=v, v_ref=v_ref, a_ref=a_ref)
-    if method == "recursive":
-        body = _slotine_li_recursive(robot.model, robot.data, q, v, v_ref, a_ref)
-    elif method == "linearity":
-        body = _slotine_li_by_linearity(robot.model, q, v, v_ref, a_ref)
-    else:
+    if method not in ("recursive", "linearity"):
         raise InvalidInputError("method", method, "'recursive' or 'linearity'")
-    return np.hstack([body, np.diag(a_ref)])
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, named
+        if method == "recursive":
+            body = _slotine_li_recursive(robot.model, robot.data, q, v, v_ref, a_ref)
+        else:
+            body = _slotine_li_by_linearity(robot.model, q, v, v_ref, a_ref)
+    y = np.hstack([body, np.diag(a_ref)])
+    return finite_result("slotine_li_regressor", y, ("q", "v", "v_ref", "a_ref"), q, v, v_ref, a_ref)
 
 
 def _slotine_li_recursive(
@@ -224,11 +230,17 @@ def christoffel_coriolis_matrix(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.
             "robot", robot.name, "a configuration space with nq = nv", f"nq = {model.nq}, nv = {model.nv}"
         )
     q, v = _state(robot, q, v=v)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, named
+        c = _christoffel(model, robot.data, q, v)
+    return finite_result("christoffel_coriolis_matrix", c, ("q", "v"), q, v)
+
+
+def _christoffel(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     n = model.nv
     zero = np.zeros(n)
-    d0 = pin.computeRNEADerivatives(model, robot.data, q, zero, zero)[0].copy()
+    d0 = pin.computeRNEADerivatives(model, data, q, zero, zero)[0].copy()
     dmass = np.empty((n, n, n))  # dmass[i, j, k] = ∂M_ij / ∂q_k
     for j in range(n):
-        dmass[:, j, :] = pin.computeRNEADerivatives(model, robot.data, q, zero, np.eye(n)[j])[0] - d0
+        dmass[:, j, :] = pin.computeRNEADerivatives(model, data, q, zero, np.eye(n)[j])[0] - d0
     gamma = 0.5 * (dmass + np.einsum("ikj->ijk", dmass) - np.einsum("jki->ijk", dmass))
     return np.einsum("ijk,k->ij", gamma, v)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._validation import finite_result
 from ..exceptions import InvalidInputError, SingularityError, SingularityWarning, UnreachableTargetError
 from .kinematics import _REACH_RTOL, ELBOW_SINGULARITY_THRESHOLD, Elbow, _elbow_sign, _rows
 from .robot import Robot
@@ -274,7 +275,8 @@ def inverse_kinematics(robot: Robot, pose: ArrayLike, *, elbow: Elbow = "right")
     sign = _elbow_sign(elbow)
     poses, single = _rows("pose", pose, 4)
     geom = ScaraKinematics.from_robot(robot)
-    q = geom.solve(poses, sign)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported, named
+        q = finite_result("inverse_kinematics", geom.solve(poses, sign), ("pose",), poses)
     near = _near_singular(q[:, 1])
     if np.any(near):
         i = int(np.argmax(near))

@@ -23,7 +23,7 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_vector
+from .._validation import as_vector, finite_result
 from ..exceptions import InvalidInputError
 from .parameters import D2, D3, GRAVITY, group_base_parameters
 from .robot import Robot
@@ -62,7 +62,12 @@ def regressor(q: ArrayLike, v: ArrayLike, v_ref: ArrayLike, a_ref: ArrayLike) ->
     Raises:
         ShapeError, NonFiniteError: an argument is not a finite (4,) vector (named).
     """
-    return _regressor(*_state(q, v, v_ref, a_ref))
+    state = _state(q, v, v_ref, a_ref)
+    try:
+        y = _regressor(*state)
+    except (ValueError, OverflowError):  # math.cos of an overflowed q2 + q3
+        y = np.full((4, 11), np.nan)
+    return finite_result("regressor", y, ("q", "v", "v_ref", "a_ref"), *(np.array(x) for x in state))
 
 
 def _state(q: ArrayLike, v: ArrayLike, v_ref: ArrayLike, a_ref: ArrayLike) -> tuple[list[float], ...]:
