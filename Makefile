@@ -35,6 +35,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_core.py --quick
 	$(PY) benchmarks/bench_regressor.py --number 500
 	$(PY) benchmarks/bench_integrator.py
+	$(PY) benchmarks/bench_urdf.py
 	$(PY) benchmarks/sweep_epsilon.py
 
 urdf: $(STAMP)
