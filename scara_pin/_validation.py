@@ -13,6 +13,7 @@ wrong shapes, non-finite entries) takes the full path, whose errors name the arg
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
@@ -105,6 +106,16 @@ def finite_result(function: str, result: np.ndarray, names: tuple[str, ...], *in
     raise NonFiniteResultError(function, names, max((float(np.abs(x).max()) for x in inputs if x.size), default=0.0))
 
 
+def finite_product(function: str, a: np.ndarray, b: np.ndarray, name: str, value: np.ndarray) -> np.ndarray:
+    """``a @ b`` checked by :func:`finite_result` (numpy's overflow warnings off: the error names it).
+
+    ``name`` and ``value`` are the caller's argument (one of ``a``, ``b``), for the message.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = a @ b
+    return finite_result(function, out, (name,), value)
+
+
 def finite_scalar_result(function: str, result: float, names: tuple[str, ...], *inputs: np.ndarray) -> float:
     """:func:`finite_result` for a scalar result."""
     if math.isfinite(result):
@@ -139,6 +150,20 @@ def positive_scalar(name: str, value: object, *, allow_zero: bool = False) -> fl
     if not ok:
         raise InvalidInputError(name, value, "a finite number " + ("≥ 0" if allow_zero else "> 0"))
     return x
+
+
+def integer_at_least(name: str, value: object, low: int, detail: str = "") -> int:
+    """An integer ≥ ``low`` (not a bool, not a float), or raise :class:`InvalidInputError`."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        raise InvalidInputError(name, value, f"an integer ≥ {low}", detail)
+    return int(value)
+
+
+def real_in(name: str, value: object, lo: float, hi: float, detail: str = "") -> float:
+    """A real number in [lo, hi] (not a bool, not a string), or raise :class:`InvalidInputError`."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not lo <= value <= hi:
+        raise InvalidInputError(name, value, f"a number in [{lo:g}, {hi:g}]", detail)
+    return float(value)
 
 
 def _fmt(shape: tuple[int | None, ...]) -> str:

@@ -330,7 +330,9 @@ def test_bad_inputs_name_the_argument(scara, example_robots):
 
 
 def test_too_few_samples_are_refused_with_the_rule(scara):
-    with pytest.raises(sp.InvalidInputError, match=r"^samples: expected an integer ≥ 6, got 1 \(W must have") as info:
+    with pytest.raises(
+        sp.InvalidInputError, match=r"^samples: expected an integer ≥ 6, got 1 \(W needs as many"
+    ) as info:
         bp.base_parameters(scara, samples=1)
     assert "8 a sample for kind='both'" in str(info.value) and "44 standard parameters" in str(info.value)
     with pytest.raises(sp.InvalidInputError, match=r"^samples: expected an integer ≥ 11, got 10"):

@@ -23,7 +23,6 @@ W (N nv × n), and reduces it with :func:`column_basis`:
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -31,18 +30,16 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, finite_result
+from .._validation import as_array, as_vector, finite_product, finite_result, integer_at_least, real_in
 from ..exceptions import InvalidInputError
 from .regressor import _bodies, slotine_li_regressor, standard_parameter_names, standard_parameters, torque_regressor
 from .robot import Robot
 
 #: Default relative rank tolerance of :func:`base_parameters`.
 DEFAULT_TOLERANCE = 1e-8
-#: The tolerances :func:`base_parameters` accepts. For the SCARA, UR5, panda and solo12 the
-#: dependent columns sit below 1e-15 and the weakest independent ones above 1e-2 (relative to
-#: |R_11|): a tolerance below 1e-12 comes within a few hundred round-off units of the
-#: dependent columns (1e-300 counts them all: rank 17 for the SCARA instead of 11), one above
-#: 1e-3 within a decade of the weakest real parameters.
+#: The tolerances :func:`base_parameters` accepts: the dependent columns sit below 1e-15, the
+#: weakest independent ones above 1e-2 (SCARA, UR5, solo12); below 1e-12 round-off counts as
+#: rank (1e-300: rank 17 for the SCARA, not 11), above 1e-3 real parameters come near.
 TOLERANCE_RANGE = (1e-12, 1e-3)
 
 
@@ -189,9 +186,7 @@ class BaseParameters:
             Y_base = Y R, (nv, r) or (N, r).
         """
         y = as_array("y_standard", y_standard, (None, len(self.standard_names)))
-        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, named
-            out = y @ self.regressor_map
-        return finite_result("BaseParameters.regressor", out, ("y_standard",), y)
+        return finite_product("BaseParameters.regressor", y, self.regressor_map, "y_standard", y)
 
     def parameters(self, standard: ArrayLike) -> np.ndarray:
         """θ = β π, (r,), from standard parameters π (n,) [SI units of each entry].
@@ -203,9 +198,7 @@ class BaseParameters:
             The base parameters θ = β π, (r,), in ``names`` order.
         """
         pi = as_vector("standard", standard, len(self.standard_names))
-        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, named
-            out = self.grouping @ pi
-        return finite_result("BaseParameters.parameters", out, ("standard",), pi)
+        return finite_product("BaseParameters.parameters", self.grouping, pi, "standard", pi)
 
     def expressed_in(self, grouping: ArrayLike, names: Sequence[str], *, rtol: float = 1e-9) -> BaseParameters:
         """The same reduction in another basis θ' = β' π (e.g. a closed-form grouping).
@@ -321,12 +314,10 @@ def base_parameters(
         robot: the robot.
         kind: ``"both"``, ``"torque"`` or ``"slotine_li"``.
         samples: number of random states (default max(20, ⌈2 n / nv⌉), at least twice as many
-            rows per regressor kind as standard parameters). At least ⌈n / (k nv)⌉, with k = 2
-            for ``"both"``, else 1: W must have as many rows as columns, or its rank is capped
-            by the rows (``samples=1`` gave the SCARA rank 6 instead of 11).
+            rows per regressor kind as standard parameters); at least ⌈n / (k nv)⌉, k = 2 for
+            ``"both"``, else 1, so that W has as many rows as columns.
         seed: seed of the numpy generator.
-        tolerance: relative rank tolerance (module docstring), in :data:`TOLERANCE_RANGE`
-            [1e-12, 1e-3].
+        tolerance: relative rank tolerance (module docstring), in :data:`TOLERANCE_RANGE`.
 
     Raises:
         InvalidInputError: an unknown ``kind``, too few ``samples``, a ``tolerance`` outside
@@ -344,24 +335,10 @@ def base_parameters(
     fewest = math.ceil(n / rows_per_sample)
     if samples is None:
         samples = max(20, math.ceil(2 * n / robot.nv))
-    if isinstance(samples, bool) or not isinstance(samples, numbers.Integral) or samples < fewest:
-        raise InvalidInputError(
-            "samples",
-            samples,
-            f"an integer ≥ {fewest}",
-            f"W must have at least as many rows ({rows_per_sample} a sample for kind={kind!r}) as the {n} standard "
-            "parameters, or its rank is capped by the row count",
-        )
-    samples = int(samples)
-    lo, hi = TOLERANCE_RANGE
-    if isinstance(tolerance, bool) or not isinstance(tolerance, numbers.Real) or not lo <= tolerance <= hi:
-        raise InvalidInputError(
-            "tolerance",
-            tolerance,
-            f"a number in [{lo:g}, {hi:g}]",
-            "the rank gap lies between 1e-15 (dependent columns) and 1e-2 (the weakest independent ones)",
-        )
-    tolerance = float(tolerance)
+    why = f"W needs as many rows ({rows_per_sample} a sample for kind={kind!r}) as the {n} standard parameters"
+    samples = integer_at_least("samples", samples, fewest, why + ", or its rank is capped by the row count")
+    why = "the rank gap lies between 1e-15 (dependent columns) and 1e-2 (the weakest independent ones)"
+    tolerance = real_in("tolerance", tolerance, *TOLERANCE_RANGE, why)
     gen = np.random.default_rng(seed)
     rows = []
     for _ in range(samples):
@@ -413,11 +390,8 @@ def identify(y_base: ArrayLike, tau: ArrayLike) -> np.ndarray:
     y = np.asarray(y_base, dtype=float)
     y = as_array("y_base", y.reshape(-1, y.shape[-1]) if y.ndim == 3 else y, (None, None))
     t = as_vector("tau", np.ravel(np.asarray(tau, dtype=float)), y.shape[0])
-    try:
-        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, named
-            theta, _, rank, _ = np.linalg.lstsq(y, t, rcond=None)
-    except np.linalg.LinAlgError:  # the SVD met an overflow
-        theta, rank = np.full(y.shape[1], np.nan), y.shape[1]
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, named
+        theta, _, rank, _ = np.linalg.lstsq(y, t, rcond=None)
     finite_result("identify", theta, ("y_base", "tau"), y, t)
     if rank < y.shape[1]:
         raise InvalidInputError("y_base", y.shape, f"a stack of full column rank {y.shape[1]}", f"rank {rank}")
