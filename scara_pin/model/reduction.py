@@ -30,13 +30,17 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector
+from .._validation import as_array, as_vector, finite_product, finite_result, integer_at_least, real_in
 from ..exceptions import InvalidInputError
 from .regressor import _bodies, slotine_li_regressor, standard_parameter_names, standard_parameters, torque_regressor
 from .robot import Robot
 
 #: Default relative rank tolerance of :func:`base_parameters`.
 DEFAULT_TOLERANCE = 1e-8
+#: The tolerances :func:`base_parameters` accepts: the dependent columns sit below 1e-15, the
+#: weakest independent ones above 1e-2 (SCARA, UR5, solo12); below 1e-12 round-off counts as
+#: rank (1e-300: rank 17 for the SCARA, not 11), above 1e-3 real parameters come near.
+TOLERANCE_RANGE = (1e-12, 1e-3)
 
 
 def column_basis(
@@ -182,7 +186,7 @@ class BaseParameters:
             Y_base = Y R, (nv, r) or (N, r).
         """
         y = as_array("y_standard", y_standard, (None, len(self.standard_names)))
-        return y @ self.regressor_map
+        return finite_product("BaseParameters.regressor", y, self.regressor_map, "y_standard", y)
 
     def parameters(self, standard: ArrayLike) -> np.ndarray:
         """θ = β π, (r,), from standard parameters π (n,) [SI units of each entry].
@@ -193,7 +197,8 @@ class BaseParameters:
         Returns:
             The base parameters θ = β π, (r,), in ``names`` order.
         """
-        return self.grouping @ as_vector("standard", standard, len(self.standard_names))
+        pi = as_vector("standard", standard, len(self.standard_names))
+        return finite_product("BaseParameters.parameters", self.grouping, pi, "standard", pi)
 
     def expressed_in(self, grouping: ArrayLike, names: Sequence[str], *, rtol: float = 1e-9) -> BaseParameters:
         """The same reduction in another basis θ' = β' π (e.g. a closed-form grouping).
@@ -309,9 +314,14 @@ def base_parameters(
         robot: the robot.
         kind: ``"both"``, ``"torque"`` or ``"slotine_li"``.
         samples: number of random states (default max(20, ⌈2 n / nv⌉), at least twice as many
-            rows per regressor kind as standard parameters).
+            rows per regressor kind as standard parameters); at least ⌈n / (k nv)⌉, k = 2 for
+            ``"both"``, else 1, so that W has as many rows as columns.
         seed: seed of the numpy generator.
-        tolerance: relative rank tolerance (module docstring).
+        tolerance: relative rank tolerance (module docstring), in :data:`TOLERANCE_RANGE`.
+
+    Raises:
+        InvalidInputError: an unknown ``kind``, too few ``samples``, a ``tolerance`` outside
+            :data:`TOLERANCE_RANGE`.
 
     Returns:
         The reduction; for the SCARA, rank 11 (``tests/test_regressor.py`` shows it equals the
@@ -319,14 +329,16 @@ def base_parameters(
     """
     names = standard_parameter_names(robot)
     n = len(names)
+    if not (isinstance(kind, str) and kind in KINDS):
+        raise InvalidInputError("kind", kind, f"one of {KINDS}")
+    rows_per_sample = robot.nv * (2 if kind == "both" else 1)
+    fewest = math.ceil(n / rows_per_sample)
     if samples is None:
         samples = max(20, math.ceil(2 * n / robot.nv))
-    if not (isinstance(samples, int) and samples > 0):
-        raise InvalidInputError("samples", samples, "a positive integer")
-    if not (math.isfinite(tolerance) and 0 < tolerance < 1):
-        raise InvalidInputError("tolerance", tolerance, "a number in (0, 1)")
-    if kind not in KINDS:
-        raise InvalidInputError("kind", kind, f"one of {KINDS}")
+    why = f"W needs as many rows ({rows_per_sample} a sample for kind={kind!r}) as the {n} standard parameters"
+    samples = integer_at_least("samples", samples, fewest, why + ", or its rank is capped by the row count")
+    why = "the rank gap lies between 1e-15 (dependent columns) and 1e-2 (the weakest independent ones)"
+    tolerance = real_in("tolerance", tolerance, *TOLERANCE_RANGE, why)
     gen = np.random.default_rng(seed)
     rows = []
     for _ in range(samples):
@@ -378,7 +390,9 @@ def identify(y_base: ArrayLike, tau: ArrayLike) -> np.ndarray:
     y = np.asarray(y_base, dtype=float)
     y = as_array("y_base", y.reshape(-1, y.shape[-1]) if y.ndim == 3 else y, (None, None))
     t = as_vector("tau", np.ravel(np.asarray(tau, dtype=float)), y.shape[0])
-    theta, _, rank, _ = np.linalg.lstsq(y, t, rcond=None)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, named
+        theta, _, rank, _ = np.linalg.lstsq(y, t, rcond=None)
+    finite_result("identify", theta, ("y_base", "tau"), y, t)
     if rank < y.shape[1]:
         raise InvalidInputError("y_base", y.shape, f"a stack of full column rank {y.shape[1]}", f"rank {rank}")
     return theta
