@@ -17,7 +17,7 @@ from numerics import random_state, rng
 
 import scara_pin as sp
 from scara_pin.cli import main
-from scara_pin.exceptions import NonFiniteError, ShapeError
+from scara_pin.exceptions import NonFiniteError, NonFiniteResultError, ShapeError
 from scara_pin.model import reduction as bp
 from scara_pin.model import regressor as rg
 from scara_pin.model import scara_regressor as sr
@@ -172,9 +172,14 @@ def test_fast_path_equals_generic_inputs():
     for q, v, vr, ar in _states(6, 5):
         lists = [x.tolist() for x in (q, v, vr, ar)]
         np.testing.assert_array_equal(sr.regressor(q, v, vr, ar), sr.regressor(*lists))
-    huge = np.full(4, 1e308)  # finite entries whose sum overflows: the generic path accepts them
-    with np.errstate(over="ignore", invalid="ignore"):
-        assert sr.regressor(np.zeros(4), huge, np.zeros(4), np.zeros(4)).shape == (4, 11)
+    # finite entries whose sum overflows take the generic path, which accepts them (q1 and q4 do
+    # not enter Y, so its result stays finite)
+    huge = np.array([1e308, 1e308, 0.0, 0.0])
+    y = sr.regressor(huge, np.zeros(4), np.zeros(4), np.zeros(4))
+    assert y.shape == (4, 11) and np.all(np.isfinite(y))
+    # finite inputs with a non-finite result are a named error, not a silent inf
+    with pytest.raises(NonFiniteResultError):
+        sr.regressor(np.zeros(4), np.full(4, 1e308), np.zeros(4), np.zeros(4))
 
 
 def test_scara_grouping_needs_a_scara(example_robots):
