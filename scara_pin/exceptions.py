@@ -220,3 +220,42 @@ class MissingDependencyError(ScaraPinError, ImportError):
         self.purpose = purpose
         missing = f"{purpose} needs {module}, which is not installed" if purpose else f"{module} is not installed"
         super().__init__(f"{missing}: pip install 'scara-pin[{extra}]'", name=module)
+
+
+class MeshError(InvalidInputError):
+    """A robot's visual mesh cannot be shown: it does not load, or it is refused.
+
+    An :class:`InvalidInputError` of the argument ``robot`` whose ``value`` is the mesh's
+    filename as the URDF writes it.
+
+    Attributes:
+        urdf: the robot's URDF file.
+        mesh: the mesh's filename as the URDF writes it (also ``value``).
+    """
+
+    def __init__(self, urdf: str, mesh: str, expected: str, detail: str = "") -> None:
+        self.urdf = urdf
+        self.mesh = mesh
+        super().__init__("robot", mesh, expected, detail)
+
+
+class UnsafeMeshError(MeshError):
+    """A visual mesh resolves outside the URDF's directory and the robot's package directories.
+
+    The viewer would read the file and put its bytes in the scene (and in an exported page);
+    ``allow_meshes_outside=True`` is the explicit opt-in.
+
+    Attributes:
+        path: where the mesh resolves (symbolic links followed).
+        allowed: the directories meshes may be in.
+    """
+
+    def __init__(self, urdf: str, mesh: str, path: str, allowed: tuple[str, ...]) -> None:
+        self.path = path
+        self.allowed = tuple(allowed)
+        super().__init__(
+            urdf,
+            mesh,
+            f"visual meshes inside the URDF's directory or the robot's package directories ({', '.join(allowed)})",
+            f"{mesh!r} in {urdf} resolves to {path}; pass allow_meshes_outside=True to read it anyway",
+        )

@@ -13,6 +13,7 @@ import pinocchio as pin
 from .._validation import positive_scalar
 from ..model.robot import Robot
 from ..model.scara import load_scara
+from .limits import check_playback
 from .motion import tool_path
 
 
@@ -47,13 +48,13 @@ def demo_motion(robot: Robot, *, duration: float = 4.0, rate: float = 50.0) -> t
 
     Args:
         robot: the robot.
-        duration: the period T [s].
+        duration: the period T [s], at most :data:`~scara_pin.viz.limits.MAX_PLAYBACK` (600 s).
         rate: samples per second [1/s]; N = round(T · rate) + 1 samples, t from 0 to T.
 
     Returns:
         ``(t, q)``: t (N,) [s] and q (N, nq) [rad | m].
     """
-    duration = positive_scalar("duration", duration)
+    duration = check_playback("duration", positive_scalar("duration", duration))
     rate = positive_scalar("rate", rate)
     model = robot.model
     n = max(2, int(round(duration * rate)) + 1)

@@ -23,6 +23,7 @@ from .._validation import as_array
 from ..exceptions import InvalidInputError, ShapeError
 from ..model.robot import Robot
 from ._meshcat import SCENE_ROOT, import_meshcat
+from .limits import check_playback
 
 if TYPE_CHECKING:
     import meshcat
@@ -36,6 +37,8 @@ EXECUTED_COLOR = 0xE0007A
 def validate_motion(t: ArrayLike, q: ArrayLike, nq: int) -> tuple[np.ndarray, np.ndarray]:
     """Validated (t, q): t (N,) [s] strictly increasing, q (N, nq) [rad | m], N ≥ 1, all finite.
 
+    The motion lasts at most :data:`~scara_pin.viz.limits.MAX_PLAYBACK` (600 s).
+
     Args:
         t: sample times, (N,) [s].
         q: joint trajectory, (N, nq) [rad | m].
@@ -47,7 +50,8 @@ def validate_motion(t: ArrayLike, q: ArrayLike, nq: int) -> tuple[np.ndarray, np
     Raises:
         ShapeError: a wrong shape, no samples, or not one row of ``q`` per time.
         NonFiniteError: NaN or infinite entries.
-        InvalidInputError: times not strictly increasing (the message gives the first pair).
+        InvalidInputError: times not strictly increasing (the message gives the first pair), or
+            spanning more than 600 s.
     """
     t = as_array("t", t, (None,))
     if t.shape[0] < 1:
@@ -57,6 +61,7 @@ def validate_motion(t: ArrayLike, q: ArrayLike, nq: int) -> tuple[np.ndarray, np
         raise InvalidInputError(
             "t", t, "strictly increasing times [s]", f"t[{k + 1}] = {t[k + 1]!r} ≤ t[{k}] = {t[k]!r}"
         )
+    check_playback("t", float(t[-1] - t[0]))
     q = as_array("q", q, (None, nq))
     if q.shape[0] != t.shape[0]:
         raise ShapeError("q", q, f"one row per sample of t, shape ({t.shape[0]}, {nq})", f"shape {q.shape}")
@@ -96,6 +101,8 @@ def keyframes(t: np.ndarray, rate: float) -> np.ndarray:
     Returns:
         The indices into ``t``, increasing and unique.
     """
+    if t.shape[0] < 2 or 1.0 / rate <= np.min(np.diff(t)):  # a tick between every two samples
+        return np.arange(t.shape[0])
     grid = t[0] + np.arange(0.0, t[-1] - t[0], 1.0 / rate)
     idx = np.searchsorted(t, grid - 1e-12, side="left")
     return np.unique(np.append(idx, t.shape[0] - 1))

@@ -32,13 +32,16 @@ import base64
 import html as _html
 import json
 import logging
+import os
 import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..exceptions import ViewerError
+from .._io import write_bytes
+from ..exceptions import InvalidInputError, ViewerError
 from ._meshcat import import_meshcat, import_module
+from .limits import check_page
 
 if TYPE_CHECKING:
     from meshcat.commands import Delete, SetAnimation, SetObject, SetProperty, SetTransform
@@ -96,6 +99,10 @@ class SceneRecorder:
         if self._animation is not None:
             out.append(self._animation)
         return out
+
+    def size(self) -> int:
+        """The recorded scene's size: the msgpack bytes of :meth:`messages` [bytes]."""
+        return sum(len(m) for m in self.messages())
 
 
 class SceneWindow:
@@ -203,6 +210,16 @@ class SceneWindow:
             self._socket = None
 
 
+def _bundle() -> Path:
+    return Path(import_meshcat().__file__).parent / "viewer" / "dist" / "main.min.js"
+
+
+def viewer_script_size() -> int:
+    """The size of meshcat's bundled viewer, which every page inlines [bytes] (0 if missing)."""
+    path = _bundle()
+    return path.stat().st_size if path.is_file() else 0
+
+
 def viewer_script() -> str:
     r"""The JavaScript of meshcat's bundled viewer (three.js included), for an inline ``<script>``.
 
@@ -212,8 +229,7 @@ def viewer_script() -> str:
     Raises:
         ViewerError: meshcat's bundled ``main.min.js`` is missing (a broken install).
     """
-    meshcat = import_meshcat()
-    path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    path = _bundle()
     if not path.is_file():
         raise ViewerError(None, f"meshcat's bundled viewer {path} is missing; reinstall meshcat")
     # Inline <script> content must not close the element early; "<\/" is "</" in JavaScript.
@@ -270,6 +286,35 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 """
 
 
+def write_page(path: str | os.PathLike[str], text: str) -> Path:
+    """Write a page atomically (:mod:`scara_pin._io`), creating its directory; at most 100 MB.
+
+    Args:
+        path: the HTML file to write (not a directory).
+        text: the page.
+
+    Returns:
+        The path written.
+
+    Raises:
+        InvalidInputError: an empty path, a directory, an unwritable place (argument ``path``),
+            or a page past :data:`~scara_pin.viz.limits.MAX_PAGE_BYTES` (argument ``page``).
+    """
+    if not str(path):
+        raise InvalidInputError("path", str(path), "an HTML file to write", "the path is empty")
+    path = Path(path)
+    if path.is_dir():
+        raise InvalidInputError("path", str(path), "an HTML file to write", "it is a directory")
+    data = text.encode("utf-8")
+    check_page(len(data), estimated=False)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return write_bytes(path, data)
+    except OSError as exc:
+        reason = f"{type(exc).__name__}: {exc.strerror or exc}"
+        raise InvalidInputError("path", str(path), "a writable HTML file", reason) from None
+
+
 def external_urls(html: str) -> list[str]:
     """The network references of a page: ``http(s)://`` URLs and protocol-relative sources.
 
@@ -288,4 +333,12 @@ def external_urls(html: str) -> list[str]:
     return sorted(u for u in found if not u.startswith(_NAMESPACE_PREFIXES))
 
 
-__all__ = ["SceneRecorder", "SceneWindow", "external_urls", "static_html", "viewer_script"]
+__all__ = [
+    "SceneRecorder",
+    "SceneWindow",
+    "external_urls",
+    "static_html",
+    "viewer_script",
+    "viewer_script_size",
+    "write_page",
+]
