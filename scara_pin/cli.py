@@ -114,13 +114,23 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from .model.scara import load_scara
     from .viz import viewer as vis
     from .viz.demo import demo_result
+    from .viz.limits import MAX_PLAYBACK
+    from .viz.server import is_loopback, validate_host
 
+    # Every argument is checked before any work: a bad one costs one line, not a traceback.
     if args.seconds is not None and not args.seconds >= 0:
         raise InvalidInputError("--seconds", args.seconds, "a duration ≥ 0 [s]")
+    if not 0 < args.duration <= MAX_PLAYBACK:
+        raise InvalidInputError(
+            "--duration", args.duration, f"a period in (0, {MAX_PLAYBACK:g}] s (the playback bound)"
+        )
+    if args.html is not None and (not args.html or Path(args.html).is_dir()):
+        raise InvalidInputError("--html", args.html, "an HTML file to write", "a directory" if args.html else "empty")
+    host = validate_host(args.host, argument="--host")
     robot = load_scara()
     q = None if args.q is None else _configuration_from_cli(robot, args.q)
     demo = demo_result(robot, duration=args.duration) if q is None else None
-    if args.html:
+    if args.html is not None:
         if demo is None:
             path = vis.export_html(args.html, robot, [0.0], q[None, :])
         else:
@@ -129,7 +139,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
         return 0
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _exit_on_sigterm) if main_thread else None
-    viewer = vis.live_viewer(robot)
+    viewer = vis.live_viewer(robot, host=host)
     try:
         if demo is None:
             viewer.display(q)
@@ -137,6 +147,10 @@ def _cmd_view(args: argparse.Namespace) -> int:
         else:
             vis.show_result(demo, viewer, loop=True)
         print(f"meshcat viewer: {viewer.url}", flush=True)
+        if is_loopback(host):
+            print(f"listening on {host} only: reachable from this machine alone (--host to change)", flush=True)
+        else:
+            print(f"scara-pin: warning: listening on {host}: the scene is reachable from the network", file=sys.stderr)
         until = "until Ctrl-C" if args.seconds is None else f"for {args.seconds:g} s"
         print(f"serving {until}", flush=True)
         deadline = None if args.seconds is None else time.monotonic() + args.seconds
@@ -196,7 +210,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--html", metavar="FILE", help="write a self-contained HTML file instead of serving")
     p.add_argument("--seconds", type=float, metavar="N", help="serve N seconds, then stop [until Ctrl-C]")
-    p.add_argument("--duration", type=float, default=4.0, help="period of the demo motion [s] [4]")
+    p.add_argument("--duration", type=float, default=4.0, help="period of the demo motion, at most 600 [s] [4]")
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="IPv4 address to serve on [127.0.0.1: this machine only]; another one (0.0.0.0: every "
+        "interface) makes the scene reachable from the network",
+    )
     p.set_defaults(func=_cmd_view)
     p = sub.add_parser("check-regressor", help="cross-validate the regressors (Pinocchio, Eq. 15, closed form)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
