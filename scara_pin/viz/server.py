@@ -55,11 +55,12 @@ _LAUNCHER = Path(__file__).with_name("_server_main.py")
 _SERVER_MODULES = ("meshcat", "tornado", "zmq", "umsgpack")
 
 
-def validate_host(host: str) -> str:
+def validate_host(host: str, *, argument: str = "host") -> str:
     """The address the server may listen on: an IPv4 address, e.g. 127.0.0.1 or 0.0.0.0.
 
     Args:
         host: the address, as text.
+        argument: the argument's name, for the error message.
 
     Returns:
         The address in its normal form.
@@ -73,7 +74,7 @@ def validate_host(host: str) -> str:
         address = None
     if not isinstance(address, ipaddress.IPv4Address):
         raise InvalidInputError(
-            "host", host, "an IPv4 address, e.g. 127.0.0.1 (this machine) or 0.0.0.0 (every interface)"
+            argument, host, "an IPv4 address, e.g. 127.0.0.1 (this machine) or 0.0.0.0 (every interface)"
         )
     return str(address)
 
