@@ -272,10 +272,12 @@ def test_server_dies_when_scara_pin_view_is_killed():
     try:
         view, server, port = _start_view()
         assert ("127.0.0.1", port) in listening()
+        workdir = Path(os.readlink(f"/proc/{server}/cwd"))
         view.kill()  # SIGKILL: no finally, no atexit in the parent
         view.wait(timeout=WAIT)
         assert wait_until(lambda: ("127.0.0.1", port) not in listening()), "the server kept listening"
         assert wait_until(lambda: not alive(server)), "the server outlived its parent"
+        assert not workdir.exists()  # the server removed its empty working directory
     finally:
         if view is not None:
             view.kill()

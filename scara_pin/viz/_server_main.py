@@ -2,8 +2,9 @@
 
 :mod:`scara_pin.viz.server` runs this file by its path, as
 ``python -I _server_main.py --web-host HOST --parent PID [--sys-path DIR ...]`` with its working
-directory set to an empty temporary directory. It imports nothing from scara_pin (isolated
-mode gives it no working directory on ``sys.path``, and it needs only meshcat).
+directory set to an empty temporary directory (removed by the parent when it stops the server,
+by the server itself when it stops because the parent went). It imports nothing from scara_pin
+(isolated mode gives it no working directory on ``sys.path``, and it needs only meshcat).
 
 meshcat provides the server (``meshcat.servers.zmqserver.ZMQWebSocketBridge``: the tornado
 application, the ZeroMQ socket, the scene tree). What it lacks, and this file adds:
@@ -36,6 +37,8 @@ import warnings
 
 _PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
 _LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
+#: The prefix of the temporary working directory the parent makes for the server.
+WORKDIR_PREFIX = "scara-pin-meshcat-"
 
 
 def _parse(argv: list[str] | None) -> argparse.Namespace:
@@ -50,7 +53,10 @@ def _die_with_parent(parent: int) -> None:
     """Ask the kernel for SIGUSR1 when the parent goes (Linux); stop if it has already gone."""
 
     def on_parent_death(signum: int, frame: object) -> None:
-        if os.getppid() != parent:  # reparented: the parent process is gone
+        # The kernel signals once per reparenting: to another thread of a dying parent, then to
+        # init. Stop once, and ignore the next signals, which would interrupt the cleanup.
+        if os.getppid() != parent:  # reparented out of the parent process: it is gone
+            signal.signal(signal.SIGUSR1, signal.SIG_IGN)
             raise SystemExit(0)
 
     signal.signal(signal.SIGUSR1, on_parent_death)
@@ -84,17 +90,14 @@ def _allowed_hosts(web_host: str, port: int) -> set[str] | None:
     return {f"{name}:{port}" for name in names} | names
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Serve meshcat's viewer on ``--web-host`` until the parent dies or SIGTERM arrives.
+def _remove_workdir() -> None:
+    """Remove the working directory if it is the parent's empty temporary one."""
+    here = os.getcwd()
+    if os.path.basename(here).startswith(WORKDIR_PREFIX) and not os.listdir(here):
+        os.rmdir(here)
 
-    Args:
-        argv: the arguments (default ``sys.argv[1:]``).
 
-    Returns:
-        The exit status.
-    """
-    args = _parse(argv)
-    _die_with_parent(args.parent)
+def _serve(args: argparse.Namespace) -> None:
     sys.path.extend(p for p in args.sys_path if p not in sys.path)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", category=DeprecationWarning)  # zmq.eventloop.ioloop, at import
@@ -127,13 +130,29 @@ def main(argv: list[str] | None = None) -> int:
 
     bridge = Bridge(host="127.0.0.1")  # the ZeroMQ socket's host
     bridge.web_url = f"http://{web_host}:{bridge.fileserver_port}/static/"
+    _stop_at_end_of_stdin(bridge.ioloop)
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
-    _stop_at_end_of_stdin(bridge.ioloop)
-    try:
-        bridge.run()
+    bridge.run()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Serve meshcat's viewer on ``--web-host`` until the parent dies or SIGTERM arrives.
+
+    Args:
+        argv: the arguments (default ``sys.argv[1:]``).
+
+    Returns:
+        The exit status.
+    """
+    args = _parse(argv)
+    try:  # stopped because the parent went: nobody else removes the empty working directory
+        _die_with_parent(args.parent)
+        _serve(args)
     except KeyboardInterrupt:
         pass
+    finally:
+        _remove_workdir()
     return 0
 
 

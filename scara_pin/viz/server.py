@@ -44,6 +44,7 @@ from pathlib import Path
 from .._validation import positive_scalar
 from ..exceptions import InvalidInputError, ViewerError
 from ._meshcat import import_meshcat, import_module
+from ._server_main import WORKDIR_PREFIX
 
 log = logging.getLogger(__name__)
 
@@ -210,7 +211,7 @@ def start_server(*, host: str = DEFAULT_HOST, timeout: float = 30.0) -> MeshcatS
     timeout = positive_scalar("timeout", timeout)
     import_meshcat()
     command = _command(host)
-    workdir = tempfile.mkdtemp(prefix="scara-pin-meshcat-")
+    workdir = tempfile.mkdtemp(prefix=WORKDIR_PREFIX)
     try:
         process = subprocess.Popen(
             command,
