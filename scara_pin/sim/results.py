@@ -1,9 +1,16 @@
-"""SimulationResult: the raw, time-major arrays of one run, with save and load."""
+"""SimulationResult: the raw, time-major arrays of one run, with save and load.
+
+:meth:`SimulationResult.save` writes atomically (a temporary name renamed into place); a file
+saved into a run's output directory is recorded in its manifest by the run
+(:mod:`scara_pin._outputs`). :meth:`SimulationResult.load` checks that manifest when the file
+has one beside it: a file of an incomplete run, not listed, or with another hash is refused.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import os
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -11,6 +18,8 @@ from typing import Any
 import numpy as np
 
 from .. import _json as strict_json
+from .. import _outputs
+from ..exceptions import InvalidInputError
 
 _ARRAYS = ("t", "q", "v", "tau", "q_ref", "v_ref", "a_ref", "x", "x_ref", "sliding")
 
@@ -68,27 +77,58 @@ class SimulationResult:
         return dataclasses.replace(self, **kw)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write to a ``.npz`` file (arrays, plus meta as strict JSON); returns the path.
+        """Write to a ``.npz`` file (arrays, plus meta as strict JSON), atomically; returns the path.
+
+        ``".npz"`` is appended to ``path`` unless it ends so (as :func:`numpy.savez` does). The
+        file is written to a temporary name and renamed into place: a crash or a full disk leaves
+        the old file or the new one, never a truncated one.
+
+        Args:
+            path: the file to write.
 
         Raises:
             InvalidInputError: ``meta`` holds a NaN, an infinity or a value JSON cannot hold
                 (the message gives its key); nothing is written.
+            OSError: the file cannot be written (``filename`` names it); nothing is written.
         """
         path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_name(path.name + ".npz")
         arrays = {n: getattr(self, n) for n in _ARRAYS if getattr(self, n) is not None}
-        np.savez_compressed(
-            path,
-            **arrays,
-            _scalars=np.array([self.dt, self.substeps], dtype=float),
-            _meta=np.array(strict_json.dumps(self.meta, name="meta")),
-        )
-        return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")
+        meta = np.array(strict_json.dumps(self.meta, name="meta"))
+        scalars = np.array([self.dt, self.substeps], dtype=float)
+        _outputs.write_file(path, lambda handle: np.savez_compressed(handle, **arrays, _scalars=scalars, _meta=meta))
+        return path
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> SimulationResult:
-        """Read a file written by :meth:`save`."""
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {n: (data[n] if n in data else None) for n in _ARRAYS}
-            dt, substeps = data["_scalars"]
-            meta = strict_json.loads(str(data["_meta"]))
+    def load(cls, path: str | os.PathLike[str], *, verify: bool = True) -> SimulationResult:
+        """Read a file written by :meth:`save`.
+
+        Args:
+            path: the ``.npz`` file.
+            verify: if the file lies in an output directory (a ``manifest.json`` beside it),
+                refuse it unless that run is complete and lists the file with its SHA-256
+                (:func:`scara_pin._outputs.check_file`). A file with no manifest beside it is
+                read as it is. ``False`` reads without the check (a run still going).
+
+        Raises:
+            InvalidInputError: ``argument`` is ``"path"``: the manifest does not vouch for the
+                file, or it is not a file :meth:`save` wrote (truncated, another format, an
+                array missing).
+            OSError: the file cannot be read.
+        """
+        if verify:
+            _outputs.check_file(path)
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                arrays = {n: (data[n] if n in data else None) for n in _ARRAYS}
+                dt, substeps = data["_scalars"]
+                meta = strict_json.loads(str(data["_meta"]))
+        except (zipfile.BadZipFile, EOFError, KeyError, ValueError, TypeError) as exc:
+            raise InvalidInputError(
+                "path", str(path), "a .npz file written by SimulationResult.save", f"{type(exc).__name__}: {exc}"
+            ) from None
+        if any(arrays[n] is None for n in _ARRAYS if n != "sliding"):
+            missing = [n for n in _ARRAYS if n != "sliding" and arrays[n] is None]
+            raise InvalidInputError("path", str(path), "a .npz file written by SimulationResult.save", f"no {missing}")
         return cls(**arrays, dt=float(dt), substeps=int(substeps), meta=meta)
