@@ -26,8 +26,13 @@ def write_figures(records: Sequence[Record], out: Path) -> list[Path]:
     (:data:`~scara_pin.study.reproduction.FIGURE_WINDOWS`). Files are
     ``fig<NN>_<controller>_<experiment>.png``.
 
+    Each PNG is written atomically (:func:`~scara_pin.viz.plots.savefig`): a crash or a full disk
+    leaves the old file or the new one, never a truncated one. The caller records them in the
+    output directory's manifest (:func:`scara_pin.study.reproduction.reproduce`).
+
     Raises:
         MissingDependencyError: matplotlib is not installed (extra ``plots``).
+        OSError: a file cannot be written (``filename`` names it).
     """
     Figure = require("matplotlib.figure", "plots", purpose="the paper's figures").Figure
     out = Path(out)

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from .._optional import require
+from .._outputs import write_file
 from ..sim.results import SimulationResult
 
 if TYPE_CHECKING:
@@ -150,17 +151,22 @@ def compare_task_error(
 
 
 def savefig(fig: Figure, path: str | os.PathLike[str]) -> None:
-    """Save a figure as PNG (100 dpi) and close it.
+    """Save a figure as PNG (100 dpi), atomically, and close it.
 
-    ``fig.savefig`` renders with the figure's own canvas (Agg for PNG, whatever pyplot's
+    The PNG is rendered into a temporary file beside ``path`` and renamed into place
+    (:func:`scara_pin._outputs.write_file`): a crash or a full disk leaves the old file or the
+    new one, never a truncated PNG. ``fig.savefig`` renders with the figure's own canvas (Agg for PNG, whatever pyplot's
     backend): no backend is forced. A figure pyplot made is released from pyplot's registry; a
     ``matplotlib.figure.Figure`` made directly is in none, and pyplot is not imported for it.
 
     Args:
         fig: the figure.
-        path: the PNG file to write.
+        path: the PNG file to write (PNG whatever its suffix).
+
+    Raises:
+        OSError: the file cannot be written (``filename`` is ``path``); ``path`` is left as it was.
     """
-    fig.savefig(path, dpi=100)
+    write_file(path, lambda handle: fig.savefig(handle, format="png", dpi=100))
     pyplot = sys.modules.get("matplotlib.pyplot")
     if pyplot is not None:
         pyplot.close(fig)
