@@ -3,20 +3,28 @@
 ``scara-pin reproduce --out DIR`` (and ``make reproduce``) calls :func:`reproduce`. The table
 is deterministic (seeded, fixed-step), printed with two significant digits, and is the one in
 the README between the ``reproduction-table`` markers (a test regenerates and compares it).
+
+The output directory is written through :mod:`scara_pin._outputs`: ``manifest.json`` first
+("incomplete"), then model.json, results.md, results.json and the figures, each to a temporary
+name renamed into place, and the manifest last ("complete", with every file's SHA-256).
+``scara-pin verify DIR`` checks a directory against it.
 """
 
 from __future__ import annotations
 
+import fnmatch
 import logging
 import math
 import os
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from .. import _json as strict_json
+from .. import _outputs
+from ..exceptions import InvalidInputError
 from ..model.robot import Robot
-from ..model.scara import load_scara
+from ..model.scara import load_scara, scara_summary
 from ..sim.metrics import recovery_time, settling_time
 from ..sim.results import SimulationResult
 from .scenarios import PAPER_FIGURES, PAPER_RESULTS, Scenario, paper_scenarios, run_scenario, score
@@ -209,35 +217,81 @@ def results_json_text(records: Sequence[Record]) -> str:
 FigureWriter = Callable[[Sequence[Record], Path], Sequence[Path]]
 
 
+def select_scenarios(patterns: Sequence[str], scenarios: Sequence[Scenario] | None = None) -> list[Scenario]:
+    """The scenarios whose names match any of ``patterns`` (shell-style: ``"circle/*"``), in order.
+
+    Args:
+        patterns: names (``"circle/main/CTC"``) or :mod:`fnmatch` patterns (``"*/main/*"``).
+        scenarios: to choose from (default every scenario of the paper).
+
+    Returns:
+        The matching scenarios, in their order.
+
+    Raises:
+        InvalidInputError: a pattern matches no scenario (``argument`` is ``"scenarios"``).
+    """
+    pool = list(paper_scenarios() if scenarios is None else scenarios)
+    for pattern in patterns:
+        if not isinstance(pattern, str) or not any(fnmatch.fnmatchcase(sc.name, pattern) for sc in pool):
+            raise InvalidInputError(
+                "scenarios",
+                pattern,
+                "a scenario name or shell pattern matching one",
+                f"names look like {pool[0].name!r}" if pool else "there are no scenarios",
+            )
+    return [sc for sc in pool if any(fnmatch.fnmatchcase(sc.name, p) for p in patterns)]
+
+
 def reproduce(
     out: str | os.PathLike[str],
     *,
     progress: Callable[[Iterable], Iterable] | None = None,
     scenarios: Sequence[Scenario] | None = None,
     figures: FigureWriter | None = None,
+    settings: Mapping[str, object] | None = None,
 ) -> dict:
-    """Run everything and write ``out``/results.json, results.md and, if asked, the figures.
+    """Run everything and write ``out``: manifest.json, model.json, results.md, results.json, figures.
+
+    The manifest is written first, as "incomplete", and rewritten last, as "complete", with
+    every file's SHA-256 (:mod:`scara_pin._outputs`); each file is written to a temporary name
+    and renamed into place. A run killed or failing midway leaves whole files and an
+    "incomplete" manifest; files of an earlier run in ``out`` stay until overwritten.
 
     Args:
         out: the output directory (created).
         progress: wraps the iteration over the scenarios (see :func:`run_all`).
         scenarios: what to run (default every scenario of the paper).
-        figures: called as ``figures(records, out)`` after the runs to write the figures; its
-            paths are listed in ``files``. ``scara-pin reproduce`` passes
-            :func:`scara_pin.viz.paper_figures.write_figures` (the paper's Figs. 4–15).
+        figures: called as ``figures(records, out)`` after the runs to write the figures (each
+            one atomically); its paths are listed in ``files`` and the manifest.
+            ``scara-pin reproduce`` passes :func:`scara_pin.viz.paper_figures.write_figures`
+            (the paper's Figs. 4–15).
+        settings: more plain data for the manifest's ``settings`` (the command line, say).
 
     Returns:
-        {"records": [...], "table": str, "files": [paths]}.
+        {"records": [...], "table": str, "files": [paths, the manifest last]}.
+
+    Raises:
+        OSError: ``out`` cannot be created or written (``filename`` names the file).
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    scenarios = list(paper_scenarios() if scenarios is None else scenarios)
+    manifest = _outputs.begin(
+        out,
+        {
+            "command": "reproduce",
+            "scenarios": [sc.name for sc in scenarios],
+            "figures": figures is not None,
+            **(settings or {}),
+        },
+    )
+    out = manifest.directory
+    files = [manifest.write("model.json", strict_json.dumps(scara_summary(), name="model.json", indent=2) + "\n")]
     records = run_all(scenarios, progress=progress)
     table = render_table(records)
-    (out / "results.md").write_text("# Reproduction of Muñoz, Gaviria & Vivas (CIM'07)\n\n" + table)
-    (out / "results.json").write_text(results_json_text(records))
-    files = [out / "results.md", out / "results.json"]
+    files.append(manifest.write("results.md", "# Reproduction of Muñoz, Gaviria & Vivas (CIM'07)\n\n" + table))
+    files.append(manifest.write("results.json", results_json_text(records)))
     if figures is not None:
-        files.extend(figures(records, out))
+        files.extend(manifest.add(path) for path in figures(records, out))
+    files.append(manifest.finish())
     return {"records": records, "table": table, "files": files}
 
 
@@ -247,12 +301,47 @@ def readme_table(text: str) -> str:
     return text[start:end].strip("\n") + "\n"
 
 
-def update_readme(readme: str | os.PathLike[str], table: str) -> bool:
-    """Replace the table between the markers in ``readme``; returns True if the file changed."""
+def _read_readme(readme: str | os.PathLike[str]) -> tuple[str, int, int]:
+    """(text, start, end) of ``readme``, the table lying in text[start:end]."""
     path = Path(readme)
-    text = path.read_text()
-    start, end = text.index(TABLE_START) + len(TABLE_START), text.index(TABLE_END)
+    expected = f"a UTF-8 text file holding the lines {TABLE_START!r} and then {TABLE_END!r}"
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise InvalidInputError("readme", str(path), expected, f"not UTF-8: {exc.reason}") from None
+    start, end = text.find(TABLE_START), text.find(TABLE_END)
+    if start < 0 or end < start + len(TABLE_START):
+        missing = "the start marker" if start < 0 else "the end marker after the start marker"
+        raise InvalidInputError("readme", str(path), expected, f"{missing} is missing")
+    return text, start + len(TABLE_START), end
+
+
+def check_readme(readme: str | os.PathLike[str]) -> None:
+    """Check that :func:`update_readme` can rewrite ``readme``: run it before a long run.
+
+    Args:
+        readme: the README file.
+
+    Raises:
+        InvalidInputError: not UTF-8, or without both markers in order (``argument`` "readme").
+        OSError: the file cannot be read (missing, a directory, …).
+    """
+    _read_readme(readme)
+
+
+def update_readme(readme: str | os.PathLike[str], table: str) -> bool:
+    """Replace the table between the markers in ``readme`` (atomically); True if the file changed.
+
+    Args:
+        readme: the README file.
+        table: the new table (:func:`render_table`).
+
+    Raises:
+        InvalidInputError: as :func:`check_readme`.
+        OSError: the file cannot be read or written (``filename`` names it).
+    """
+    text, start, end = _read_readme(readme)
     new = text[:start] + "\n" + table + text[end:]
     if new != text:
-        path.write_text(new)
+        _outputs.write_file(readme, new)
     return new != text
