@@ -5,19 +5,26 @@ Subcommands:
     reproduce   the paper's study; writes its results to --out
     check-regressor  the regressor cross-validation as a PASS/FAIL table (--json)
     urdf        regenerate (or --check) urdf/scara.urdf from the parameters
+    verify      check an output directory against its manifest (exit 1 if not complete and intact)
     view        the robot in meshcat: a live viewer (prints its URL), or --html FILE
+
+Errors are one line on stderr, never a traceback: an argument error (argparse's, without its
+usage block), a :class:`~scara_pin.exceptions.ScaraPinError` or an :class:`OSError` (naming the
+path) exit with status 2; Ctrl-C exits with 130 and ``scara-pin: interrupted``. Exit status 1
+is a negative answer (``urdf --check`` differs, ``verify`` finds a problem).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import functools
 import json
 import logging
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, TextIO
+from typing import TYPE_CHECKING, NoReturn, TextIO
 
 import numpy as np
 
@@ -60,29 +67,58 @@ def _cmd_summary(args: argparse.Namespace) -> int:
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ._optional import require
-    from .study.reproduction import reproduce
+    from .exceptions import InvalidInputError
+    from .study import reproduction
     from .viz.paper_figures import write_figures
 
-    # Both extras are checked before the runs, not after them: a missing one fails at once.
+    # Everything that can be checked is checked before the runs, not after them.
     require("matplotlib.figure", "plots", purpose="scara-pin reproduce (the figures)")
     progress = None
     if not args.quiet:
         tqdm = require("tqdm", "progress", purpose="scara-pin reproduce's progress bar (or pass --quiet)").tqdm
         progress = functools.partial(tqdm, desc="scenarios", unit="run")
+    scenarios = None
+    if args.scenarios:
+        if args.update_readme:
+            raise InvalidInputError(
+                "--update-readme", args.update_readme, "no --scenarios (the README's table is the full study's)"
+            )
+        try:
+            scenarios = reproduction.select_scenarios(args.scenarios)
+        except InvalidInputError as exc:
+            raise InvalidInputError("--scenarios", exc.value, exc.expected, exc.detail) from None
+    if args.update_readme:
+        try:
+            reproduction.check_readme(args.update_readme)
+        except InvalidInputError as exc:
+            raise InvalidInputError("--update-readme", exc.value, exc.expected, exc.detail) from None
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    summary = scara_summary()
-    (out / "model.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
-    report = reproduce(out, progress=progress, figures=write_figures)
+    report = reproduction.reproduce(
+        args.out,
+        progress=progress,
+        scenarios=scenarios,
+        figures=write_figures,
+        settings={"cli": {"out": args.out, "scenarios": args.scenarios, "update_readme": args.update_readme}},
+    )
     print(report["table"])
     if args.update_readme:
-        from .study.reproduction import update_readme
-
-        changed = update_readme(args.update_readme, report["table"])
+        changed = reproduction.update_readme(args.update_readme, report["table"])
         print(f"{args.update_readme}: table {'updated' if changed else 'already up to date'}")
-    print(f"wrote {len(report['files']) + 1} files to {out}/ (results.md, results.json, model.json, figures)")
+    names = "manifest.json, model.json, results.md, results.json, figures"
+    print(f"wrote {len(report['files'])} files to {args.out}/ ({names})")
     return 0
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from ._outputs import verify
+
+    report = verify(args.directory)
+    for problem in report.problems:
+        print(problem)
+    if report.ok:
+        print(f"{args.directory}: complete, {report.files} files intact")
+        return 0
+    return 1
 
 
 def _configuration_from_cli(robot: Robot, values: Sequence[float]) -> np.ndarray:
@@ -158,33 +194,73 @@ def _cmd_check_regressor(args: argparse.Namespace) -> int:
 
 
 def _cmd_urdf(args: argparse.Namespace) -> int:
+    from ._outputs import write_file
     from .model.scara_urdf import packaged_urdf_path, scara_urdf_xml
 
     out = Path(args.out) if args.out else packaged_urdf_path()
+    if out.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "is a directory (--out names the file to write)", str(out))
     text = scara_urdf_xml()
     if args.check:
-        same = out.is_file() and out.read_text() == text
+        same = out.is_file() and out.read_bytes() == text.encode("utf-8")
         print(f"{out}: {'up to date' if same else 'differs from the generator'}")
         return 0 if same else 1
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
+    write_file(out, text)
     print(f"wrote {out}")
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with its errors as one line: ``scara-pin reproduce: error: … (see --help)``.
+
+    argparse prints the usage block before the error; here the error alone goes to stderr, and
+    ``--help`` still shows the usage.
+    """
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``message`` as one line on stderr and exit with status 2.
+
+        Args:
+            message: argparse's error message.
+        """
+        self.exit(2, f"{self.prog}: error: {_one_line(message)} (see {self.prog} --help)\n")
+
+
+def _path_argument(text: str) -> str:
+    """A path on the command line: not empty, no NUL byte (which no file system accepts)."""
+    if not text or "\0" in text:
+        raise argparse.ArgumentTypeError(f"expected a path, got {text!r}")
+    return text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``scara-pin``."""
-    parser = argparse.ArgumentParser(prog="scara-pin", description="SCARA terminal sliding control on Pinocchio.")
+    parser = _Parser(prog="scara-pin", description="SCARA terminal sliding control on Pinocchio.")
     parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("summary", help="print the model: joints, base parameters, M(0), G(0)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=_cmd_summary)
     p = sub.add_parser("reproduce", help="run the paper's study and write its results")
-    p.add_argument("--out", default="results", help="output directory [results]")
+    p.add_argument("--out", default="results", type=_path_argument, help="output directory [results]")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--update-readme", metavar="README", help="also rewrite the table in this README")
+    p.add_argument(
+        "--update-readme",
+        metavar="README",
+        type=_path_argument,
+        help="also rewrite the table in this README (checked before the run)",
+    )
+    p.add_argument(
+        "--scenarios",
+        nargs="+",
+        metavar="NAME",
+        help="run only these scenarios: names or shell patterns, e.g. 'circle/*' 'disturbance/main/CTC' [all]",
+    )
     p.set_defaults(func=_cmd_reproduce)
+    p = sub.add_parser("verify", help="check an output directory against its manifest (exit 1 if not intact)")
+    p.add_argument("directory", type=_path_argument, help="the directory `scara-pin reproduce --out` wrote")
+    p.set_defaults(func=_cmd_verify)
     p = sub.add_parser("view", help="show the robot in meshcat: live (prints the URL) or --html FILE")
     p.add_argument(
         "--q",
@@ -202,25 +278,56 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=_cmd_check_regressor)
     p = sub.add_parser("urdf", help="write the SCARA's URDF from scara_pin/model/parameters.py (or --check it)")
-    p.add_argument("--out", metavar="FILE", help="file to write [the packaged urdf/scara.urdf]")
+    p.add_argument("--out", metavar="FILE", type=_path_argument, help="file to write [the packaged urdf/scara.urdf]")
     p.add_argument("--check", action="store_true", help="only compare; exit 1 if the file differs")
     p.set_defaults(func=_cmd_urdf)
     return parser
 
 
+def _one_line(text: str) -> str:
+    """``text`` on one line: its lines joined, runs of white space as one space."""
+    return " ".join(str(text).split())
+
+
+def _os_error(exc: OSError) -> str:
+    """``<path>: <reason>`` (both paths of a rename), or the reason alone."""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    paths = [str(p) for p in (exc.filename, exc.filename2) if p is not None]
+    return _one_line(f"{' -> '.join(paths)}: {reason}" if paths else reason)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``scara-pin``; returns the exit status."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    logging.basicConfig(
-        level=logging.DEBUG if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s"
-    )
+    """Entry point of ``scara-pin``; returns the exit status.
+
+    Args:
+        argv: the arguments (default ``sys.argv[1:]``).
+
+    Returns:
+        0 on success; 1 for a negative answer (``urdf --check`` differs, ``verify`` finds a
+        problem); 2 for an error, reported in one line on stderr (a bad argument, a
+        :class:`~scara_pin.exceptions.ScaraPinError`, an :class:`OSError` naming its path);
+        130 after Ctrl-C (``scara-pin: interrupted``).
+    """
     from .exceptions import ScaraPinError
 
     try:
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # --help (0) or an argument error (2), already printed
+            return exc.code if isinstance(exc.code, int) else 2
+        logging.basicConfig(
+            level=logging.DEBUG if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s"
+        )
         return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print("scara-pin: interrupted", file=sys.stderr)
+        return 130
     except ScaraPinError as exc:
-        print(f"scara-pin: error: {exc}", file=sys.stderr)
+        print(f"scara-pin: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"scara-pin: error: {_os_error(exc)}", file=sys.stderr)
         return 2
 
 
