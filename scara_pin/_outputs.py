@@ -236,9 +236,9 @@ def begin(out: str | os.PathLike[str], settings: Mapping[str, object]) -> Manife
     directory = Path(out)
     if directory.exists() and not directory.is_dir():
         raise NotADirectoryError(errno.ENOTDIR, "exists and is not a directory", str(directory))
-    directory.mkdir(parents=True, exist_ok=True)
     manifest = Manifest(directory, settings)
     strict_json.dumps(manifest.as_dict(), name=MANIFEST)  # refuse bad settings before touching a file
+    directory.mkdir(parents=True, exist_ok=True)
     for leftover in directory.iterdir():
         if _TEMPORARY.match(leftover.name) and leftover.is_file():
             leftover.unlink(missing_ok=True)

@@ -120,7 +120,8 @@ class SimulationResult:
         if verify:
             _outputs.check_file(path)
         try:
-            with np.load(path, allow_pickle=False) as data:
+            # An open file, not the path: np.load leaks its own handle when the zip is bad.
+            with open(path, "rb") as handle, np.load(handle, allow_pickle=False) as data:
                 arrays = {n: (data[n] if n in data else None) for n in _ARRAYS}
                 dt, substeps = data["_scalars"]
                 meta = strict_json.loads(str(data["_meta"]))
