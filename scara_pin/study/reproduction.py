@@ -19,6 +19,7 @@ import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 from .. import _json as strict_json
 from .. import _outputs
@@ -212,9 +213,22 @@ def results_json_text(records: Sequence[Record]) -> str:
     return strict_json.dumps(results_json(records), name="results.json", indent=2) + "\n"
 
 
-#: Writes figures of the records into a directory and returns their paths, e.g.
-#: :func:`scara_pin.viz.paper_figures.write_figures` (study does not import viz: the caller passes it).
-FigureWriter = Callable[[Sequence[Record], Path], Sequence[Path]]
+class FigureWriter(Protocol):
+    """Writes figures of the records into a directory and returns their paths.
+
+    It calls ``written(path)`` as each file is in place (:meth:`scara_pin._outputs.Manifest.add`).
+    E.g. :func:`scara_pin.viz.paper_figures.write_figures` (study does not import viz: the
+    caller passes it).
+    """
+
+    def __call__(self, records: Sequence[Record], out: Path, *, written: Callable[[Path], object]) -> Sequence[Path]:
+        """Write the figures of ``records`` into ``out``; returns their paths.
+
+        Args:
+            records: the scored runs.
+            out: the directory (it exists).
+            written: called with each path once its file is in place.
+        """
 
 
 def select_scenarios(patterns: Sequence[str], scenarios: Sequence[Scenario] | None = None) -> list[Scenario]:
@@ -261,8 +275,9 @@ def reproduce(
         out: the output directory (created).
         progress: wraps the iteration over the scenarios (see :func:`run_all`).
         scenarios: what to run (default every scenario of the paper).
-        figures: called as ``figures(records, out)`` after the runs to write the figures (each
-            one atomically); its paths are listed in ``files`` and the manifest.
+        figures: called as ``figures(records, out, written=manifest.add)`` after the runs to
+            write the figures (each one atomically, each recorded in the manifest as it is
+            written); its paths are listed in ``files``.
             ``scara-pin reproduce`` passes :func:`scara_pin.viz.paper_figures.write_figures`
             (the paper's Figs. 4–15).
         settings: more plain data for the manifest's ``settings`` (the command line, say).
@@ -290,7 +305,7 @@ def reproduce(
     files.append(manifest.write("results.md", "# Reproduction of Muñoz, Gaviria & Vivas (CIM'07)\n\n" + table))
     files.append(manifest.write("results.json", results_json_text(records)))
     if figures is not None:
-        files.extend(manifest.add(path) for path in figures(records, out))
+        files.extend(figures(records, out, written=manifest.add))
     files.append(manifest.finish())
     return {"records": records, "table": table, "files": files}
 

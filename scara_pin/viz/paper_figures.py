@@ -8,7 +8,7 @@ no global figure registry is touched, and nothing here calls ``matplotlib.use``.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from .._optional import require
@@ -17,7 +17,9 @@ from ..study.scenarios import PAPER_FIGURES, PAPER_RESULTS
 from .plots import FIGURE_SIZE, plot_joint_error, plot_task_error, savefig
 
 
-def write_figures(records: Sequence[Record], out: Path) -> list[Path]:
+def write_figures(
+    records: Sequence[Record], out: Path, *, written: Callable[[Path], object] | None = None
+) -> list[Path]:
     """The paper's Figs. 4–15 of ``records`` into ``out``; returns the paths written.
 
     Each figure shows one experiment for one controller family (CTC or TSM): our main run, the
@@ -29,6 +31,11 @@ def write_figures(records: Sequence[Record], out: Path) -> list[Path]:
     Each PNG is written atomically (:func:`~scara_pin.viz.plots.savefig`): a crash or a full disk
     leaves the old file or the new one, never a truncated one. The caller records them in the
     output directory's manifest (:func:`scara_pin.study.reproduction.reproduce`).
+
+    Args:
+        records: the scored runs (:func:`scara_pin.study.reproduction.run_all`).
+        out: the directory to write into (it exists).
+        written: called with each path as soon as its file is in place (``Manifest.add``).
 
     Raises:
         MissingDependencyError: matplotlib is not installed (extra ``plots``).
@@ -67,6 +74,8 @@ def write_figures(records: Sequence[Record], out: Path) -> list[Path]:
             path = out / f"fig{number:02d}_{controller.lower()}_{experiment}.png"
             savefig(fig, path)
             paths.append(path)
+            if written is not None:
+                written(path)
     return paths
 
 
