@@ -205,6 +205,8 @@ def _cmd_urdf(args: argparse.Namespace) -> int:
         same = out.is_file() and out.read_bytes() == text.encode("utf-8")
         print(f"{out}: {'up to date' if same else 'differs from the generator'}")
         return 0 if same else 1
+    if out.parent.exists() and not out.parent.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, "is not a directory", str(out.parent))
     out.parent.mkdir(parents=True, exist_ok=True)
     write_file(out, text)
     print(f"wrote {out}")

@@ -454,6 +454,7 @@ def test_update_readme_missing_not_utf8_or_with_scenarios_fails_before_any_run(t
         (["urdf", "--out", "/proc/x"], "/proc/x: No such file or directory"),
         (["urdf", "--out", "/sys/x"], "/sys/x: Permission denied"),  # real, for root too
         (["urdf", "--out", "{tmp}"], "{tmp}: is a directory (--out names the file to write)"),
+        (["urdf", "--out", "{tmp}/afile/x.urdf"], "{tmp}/afile: is not a directory"),
         (
             ["reproduce", "--scenarios", "nope"],
             "--scenarios: expected a scenario name or shell pattern matching one, got 'nope' "
@@ -462,6 +463,7 @@ def test_update_readme_missing_not_utf8_or_with_scenarios_fails_before_any_run(t
     ],
 )
 def test_other_bad_paths_exit_2_in_one_line(tmp_path, capsys, argv, reason):
+    (tmp_path / "afile").write_text("x")
     argv = [a.format(tmp=tmp_path) for a in argv]
     err = _one_line_error(*_run(argv, capsys)[::2])
     assert err == f"scara-pin: error: {reason.format(tmp=tmp_path)}\n"
