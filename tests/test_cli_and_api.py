@@ -44,6 +44,7 @@ def test_all_is_sorted_and_complete():
 def test_reproduce_command_writes_its_outputs(tmp_path, monkeypatch, capsys):
     """`scara-pin reproduce` in-process, on two scenarios to keep it short (the full run is
     tests/test_reproduction.py's)."""
+    from scara_pin._outputs import verify
     from scara_pin.study import reproduction, scenarios
 
     few = [s for s in scenarios.paper_scenarios() if s.experiment == "disturbance" and s.variant == "main"]
@@ -53,8 +54,31 @@ def test_reproduce_command_writes_its_outputs(tmp_path, monkeypatch, capsys):
     assert main(["reproduce", "--out", str(tmp_path / "out"), "--quiet", "--update-readme", str(readme)]) == 0
     out = capsys.readouterr().out
     assert "| disturbance | main | peak-to-peak joint error [rad]" in out
-    for name in ("results.md", "results.json", "model.json", "fig14_ctc_disturbance.png"):
+    for name in ("manifest.json", "results.md", "results.json", "model.json", "fig14_ctc_disturbance.png"):
         assert (tmp_path / "out" / name).is_file(), name
+    assert (
+        out.splitlines()[-1]
+        == f"wrote 16 files to {tmp_path / 'out'}/ (manifest.json, model.json, results.md, results.json, figures)"
+    )
+    assert verify(tmp_path / "out").ok
     text = readme.read_text()
     assert "old" not in text and text.startswith("intro\n") and text.endswith("rest\n")
     assert reproduction.readme_table(text) == reproduction.render_table(reproduction.run_all(few))
+
+
+def test_argument_errors_are_one_line_without_the_usage_block(capsys):
+    assert main(["reproduce", "--out"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err == (
+        "scara-pin reproduce: error: argument --out: expected one argument (see scara-pin reproduce --help)\n"
+    )
+    assert main(["--help"]) == 0 and capsys.readouterr().out.startswith("usage: scara-pin")
+
+
+def test_errors_of_the_commands_are_one_line(capsys, tmp_path):
+    """ScaraPinError and OSError become `scara-pin: error: …`, on one line, exit 2."""
+    assert main(["reproduce", "--quiet", "--scenarios", "nope", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("scara-pin: error: --scenarios: expected a scenario name") and err.count("\n") == 1
+    assert not (tmp_path / "o").exists()

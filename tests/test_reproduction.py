@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import scara_pin as sp
+from scara_pin._outputs import verify
 from scara_pin.control.references import TabulatedReference
 from scara_pin.study.reproduction import readme_table, render_table, reproduce
 from scara_pin.study.scenarios import PAPER_RESULTS, paper_scenarios
@@ -55,6 +56,18 @@ def test_files_are_written(reproduction):
     assert [int(n[3:5]) for n in figures] == list(range(4, 16))
     for path in out.glob("fig*.png"):
         assert path.stat().st_size > 10_000
+
+
+def test_the_directory_carries_a_complete_manifest(reproduction):
+    """Written first as incomplete, last as complete, with every file's hash (tests/test_outputs.py
+    kills and fills the disk midway)."""
+    out, report = reproduction
+    check = verify(out)
+    assert check.ok, check.problems
+    manifest = check.manifest
+    assert manifest["status"] == "complete" and manifest["settings"]["scenarios"] == [s.name for s in paper_scenarios()]
+    assert set(manifest["files"]) == {p.name for p in report["files"]} - {"manifest.json"}
+    assert report["files"][-1] == out / "manifest.json"
 
 
 def test_tabulated_reference_matches_the_function(scara):
