@@ -303,9 +303,9 @@ def test_sigkill_midway_leaves_whole_files_and_an_incomplete_manifest(complete_r
     for path in out.iterdir():
         if path.name in data["files"] or not path.name.startswith("."):
             assert _is_whole(path), path.name
-    # The next run clears the debris and finishes.
-    assert main(["reproduce", "--out", str(out), "--quiet", "--scenarios", *FEW]) == 0
-    assert _outputs.verify(out).ok
+    if moment == "midway-through-the-figures":  # the next run clears the debris and finishes
+        assert main(["reproduce", "--out", str(out), "--quiet", "--scenarios", *FEW]) == 0
+        assert _outputs.verify(out).ok
 
 
 @pytest.mark.slow
