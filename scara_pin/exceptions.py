@@ -220,3 +220,33 @@ class MissingDependencyError(ScaraPinError, ImportError):
         self.purpose = purpose
         missing = f"{purpose} needs {module}, which is not installed" if purpose else f"{module} is not installed"
         super().__init__(f"{missing}: pip install 'scara-pin[{extra}]'", name=module)
+
+
+class JointLimitError(SimulationDivergedError):
+    """A plant's joint left its position limit during :func:`~scara_pin.sim.simulator.simulate`.
+
+    Raised under the default policy :attr:`~scara_pin.sim.simulator.JointLimits.RAISE`; a
+    :class:`SimulationDivergedError`, so that code catching a failed run keeps catching it.
+
+    Attributes:
+        time: the end of the RK4 substep (or the tick of a kick) at which it was detected [s].
+        joint: index of the joint in q̇ (0-based).
+        name: the joint's name in the model.
+        value: the joint's position q_i [rad | m].
+        bound: the limit it crossed [rad | m].
+        side: ``"lower"`` or ``"upper"``.
+    """
+
+    def __init__(self, time: float, joint: int, name: str, value: float, bound: float, side: str) -> None:
+        self.time = time
+        self.joint = joint
+        self.name = name
+        self.value = value
+        self.bound = bound
+        self.side = side
+        self.reason = f"position {value:.9g} beyond the {side} limit {bound:.9g} [rad | m]"
+        ScaraPinError.__init__(
+            self,
+            f"joint {name!r} (index {joint}) left its {side} limit at t = {time:.6g} s: q = {value:.9g} beyond "
+            f"{bound:.9g} [rad | m] (simulate(joint_limits=JointLimits.HARD_STOP or JointLimits.IGNORE) to go on)",
+        )

@@ -185,3 +185,129 @@ def test_scara_regressor_unchecked_form_is_the_checked_one(scara):
         np.testing.assert_array_equal(
             sr.regressor.unchecked(q.tolist(), v.tolist(), w.tolist(), a.tolist()), sr.regressor(q, v, w, a)
         )
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(p="a"), r"^p: expected a real exponent, got 'a' \(not a real number \(str\)\)"),
+        (dict(p="9/11"), r"^p: expected a real exponent, got '9/11'"),
+        (dict(p="0.8"), r"^p: expected a real exponent, got '0.8'"),  # a number in a string is still a string
+        (dict(r=0.8 + 0j), r"^r: expected a real exponent, got \(0.8\+0j\)"),
+        (dict(p=True), r"^p: expected a real exponent, got True"),
+        (dict(k=[100, 50j, 20, 100]), r"^k: expected a scalar, a \(4,\) vector .*complex128 are not real numbers"),
+        (dict(k=np.full(4, 1 + 1j)), r"^k: expected .*dtype complex128 are not real numbers"),
+        (dict(lam="120"), r"^lam: expected .*a string is not a number here"),
+        (dict(lam=["1", "2", "3", "4"]), r"^lam: expected .*dtype <U1 are not real numbers"),
+        (dict(k=[True, False, True, True]), r"^k: expected .*dtype bool are not real numbers"),
+        (dict(k=[[1, 2], [3]]), r"^k: expected a scalar"),  # ragged
+        (dict(k=np.ones((4, 4, 1))), r"(?s)^k: expected a scalar.*shape \(4, 4, 1\)"),
+        (dict(rho="0.045"), r"^rho: expected a finite number ≥ 0, got '0.045'"),
+        (dict(rho=0.0, epsilon=10**400), r"^epsilon: expected a finite number ≥ 0.*beyond float64's range"),
+    ],
+)
+def test_tsm_refuses_strings_complex_and_bools(scara, kwargs, match):
+    """Issue 13, item 10: p="a", complex gains and string fractions raised unnamed exceptions."""
+    with pytest.raises(GainError, match=match):
+        TerminalSlidingController(scara, **{"rho": 0.0, **kwargs})
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(kp=1e5 + 1j), r"^kp: expected a scalar.*not a real number|^kp: expected .*complex"),
+        (dict(kv="250"), r"^kv: expected .*a string is not a number here"),
+        (dict(dt="1e-3"), r"^dt: expected a sampling period > 0 \[s\], got '1e-3'"),
+        (dict(dt=0.0), r"^dt: expected a finite sampling period > 0 \[s\]"),
+    ],
+)
+def test_ctc_refuses_strings_and_complex(scara, kwargs, match):
+    with pytest.raises(sp.InvalidInputError, match=match):
+        ComputedTorqueController(scara, **kwargs)
+
+
+def test_controllers_refuse_a_robot_that_is_not_one():
+    for make in (ComputedTorqueController, lambda r: TerminalSlidingController(r, rho=0.0)):
+        with pytest.raises(sp.InvalidInputError, match=r"^robot: expected a scara_pin Robot"):
+            make("scara")
+
+
+@pytest.mark.parametrize("name", ["kp", "kv", "ki"])
+def test_ctc_matrix_gains_are_copied(scara, name):
+    """Issue 13, item 8: a gain given as a matrix kept a reference to the caller's array;
+    negating the caller's matrix afterwards flipped the controller's gain."""
+    gain = np.diag([4.0e2, 3.0e2, 2.0e2, 1.0e2])
+    ctrl = ComputedTorqueController(scara, **{name: gain})
+    kept = getattr(ctrl, name).copy()
+    gain *= -1.0
+    np.testing.assert_array_equal(getattr(ctrl, name), kept)
+    assert np.all(np.diag(getattr(ctrl, name)) > 0)
+
+
+@pytest.mark.parametrize("name", ["k", "lam", "alpha", "k_linear"])
+def test_tsm_matrix_gains_and_theta0_are_copied(scara, name):
+    gain = np.diag([4.0, 3.0, 2.0, 1.0])
+    theta0 = sr.theta(scara.parameters)
+    ctrl = TerminalSlidingController(scara, regressor=sr.regressor, theta0=theta0, **{name: gain})
+    kept, kept_theta = getattr(ctrl, name).copy(), ctrl.theta0.copy()
+    gain *= -1.0
+    theta0 *= -1.0
+    np.testing.assert_array_equal(getattr(ctrl, name), kept)
+    np.testing.assert_array_equal(ctrl.theta0, kept_theta)
+
+
+def test_diagonal_gain_never_aliases_the_input():
+    from scara_pin.control.controller import diagonal_gain
+
+    gain = np.eye(3)
+    assert not np.shares_memory(diagonal_gain("k", gain, 3), gain)
+
+
+@pytest.mark.parametrize(
+    "theta0, match",
+    [
+        (np.ones(3), r"^theta0: expected finite base parameters θ0, shape \(m,\).*shape \(3,\), the regressor has 11"),
+        (np.ones((11, 1)), r"(?s)^theta0: expected .*shape \(11, 1\), the regressor has 11 columns"),
+        (np.r_[np.ones(10), np.nan], r"^theta0: expected finite base parameters.*non-finite entries"),
+        (np.r_[np.ones(10), np.inf], r"^theta0: expected finite base parameters.*non-finite entries"),
+        ("θ", r"^theta0: expected .*a string is not a number here"),
+    ],
+)
+def test_tsm_refuses_a_bad_theta0(scara, theta0, match):
+    """Issue 13, item 11: TSM accepted a theta0 of the wrong length, or one containing NaN."""
+    with pytest.raises(GainError, match=match):
+        TerminalSlidingController(scara, regressor=sr.regressor, theta0=theta0)
+
+
+def test_tsm_refuses_a_regressor_of_the_wrong_shape(scara):
+    with pytest.raises(GainError, match=r"^regressor: expected a regressor returning \(nv, m\) = \(4, m\)"):
+        TerminalSlidingController(scara, regressor=lambda q, v, vr, ar: np.ones(11), theta0=np.ones(11))
+    with pytest.raises(GainError, match=r"^regressor: expected a callable"):
+        TerminalSlidingController(scara, regressor="Y", theta0=np.ones(11))
+
+
+@pytest.mark.parametrize(
+    "call, error, match",
+    [
+        (lambda: terminal_power("a", PAPER_P, 1e-4), sp.InvalidInputError, r"^x: expected finite errors"),
+        (lambda: terminal_power([np.nan], PAPER_P, 1e-4), sp.InvalidInputError, r"^x: expected finite errors"),
+        (lambda: terminal_power([0.1], "a", 1e-4), GainError, r"^p: expected a real exponent"),
+        (lambda: terminal_power([0.1], 2.0, 1e-4), GainError, r"^p: expected an exponent in \(0.5, 1\]"),
+        (lambda: terminal_power([0.1], PAPER_P, -1.0), GainError, r"^epsilon: expected a finite number ≥ 0"),
+    ],
+)
+def test_terminal_power_refuses_bad_arguments(call, error, match):
+    with pytest.raises(error, match=match):
+        call()
+
+
+def test_odd_power_checks_its_arguments_and_its_range():
+    from scara_pin.control.controller import odd_power
+
+    np.testing.assert_array_equal(odd_power([-4.0, 0.0, 9.0], 0.5), [-2.0, 0.0, 3.0])
+    with pytest.raises(sp.InvalidInputError, match=r"^x: expected finite reals"):
+        odd_power([1j], 0.5)
+    with pytest.raises(sp.InvalidInputError, match=r"^p: expected a finite exponent ≥ 0"):
+        odd_power([1.0], -1.0)
+    with pytest.raises(sp.InvalidInputError, match=r"^x: expected values whose power 3 is finite in float64"):
+        odd_power([1e200], 3.0)

@@ -15,14 +15,16 @@ its inputs (the :class:`~scara_pin.control.controller.Controller` contract) and 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import positive_scalar
+from ..exceptions import InvalidInputError
 from ..model.dynamics import rnea
 from ..model.robot import Robot
-from .controller import ReferencePoint, diagonal_gain
+from .controller import ReferencePoint, diagonal_gain, nominal_robot, real_scalar
 
 #: Table 2 of the paper: the proportional gain K_p per joint [1/s²].
 PAPER_KP = (125000.0, 140000.0, 150000.0, 120000.0)
@@ -47,13 +49,15 @@ class ComputedTorqueController:
     def __init__(
         self, robot: Robot, kp: ArrayLike = PAPER_KP, kv: ArrayLike = PAPER_KV, ki: ArrayLike = 0.0, dt: float = 1e-3
     ) -> None:
-        n = robot.nv
+        n = nominal_robot(robot).nv
         self.name = "CTC"
         self.robot = robot
         self.kp = diagonal_gain("kp", kp, n)
         self.kv = diagonal_gain("kv", kv, n)
         self.ki = diagonal_gain("ki", ki, n, allow_zero=True)
-        self.dt = positive_scalar("dt", dt)
+        self.dt = real_scalar("dt", dt, "a sampling period > 0 [s]")
+        if not (math.isfinite(self.dt) and self.dt > 0):
+            raise InvalidInputError("dt", dt, "a finite sampling period > 0 [s]")
         self._integral = np.zeros(n)
         self._integrates = bool(np.any(self.ki != 0))
         self.sliding_variable = None

@@ -20,6 +20,8 @@ validated once, in the constructor. To call ``compute`` on untrusted values, pas
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -27,7 +29,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector
-from ..exceptions import GainError, InvalidInputError
+from ..exceptions import GainError, InvalidInputError, NonFiniteError
+from ..model.robot import Robot
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -67,6 +70,17 @@ class Controller(Protocol):
         """
 
 
+def nominal_robot(robot: object) -> Robot:
+    """``robot`` itself if it is a :class:`~scara_pin.model.robot.Robot`, else InvalidInputError.
+
+    Args:
+        robot: a controller's nominal robot.
+    """
+    if not isinstance(robot, Robot):
+        raise InvalidInputError("robot", robot, "a scara_pin Robot (the controller's nominal model)")
+    return robot
+
+
 def diagonal_gain(name: str, value: ArrayLike, size: int, *, allow_zero: bool = False) -> np.ndarray:
     """A gain given as a scalar, a vector of diagonal entries or a matrix, as a (size, size) matrix.
 
@@ -86,9 +100,10 @@ def diagonal_gain(name: str, value: ArrayLike, size: int, *, allow_zero: bool = 
         ~scara_pin.exceptions.GainError: a wrong shape, a non-finite entry, an asymmetric matrix,
             or a gain that is not positive (semi-)definite.
     """
-    arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
-    if arr is None or arr.ndim > 2:
-        raise GainError(name, value, f"a scalar, a ({size},) vector or a ({size}, {size}) matrix")
+    expected = f"a scalar, a ({size},) vector or a ({size}, {size}) matrix"
+    arr = real_array(name, value, expected, error=GainError)  # a copy: the caller's array stays theirs
+    if arr.ndim > 2:
+        raise GainError(name, value, expected, f"shape {arr.shape}")
     try:
         if arr.ndim == 0:
             arr = np.full(size, float(arr))
@@ -107,9 +122,98 @@ def diagonal_gain(name: str, value: ArrayLike, size: int, *, allow_zero: bool = 
     return arr
 
 
-def odd_power(x: np.ndarray, p: float) -> np.ndarray:
-    """Element-wise odd-ratio power x^p := sign(x)·|x|^p (the paper's convention)."""
-    return np.sign(x) * np.abs(x) ** p
+def odd_power(x: ArrayLike, p: float) -> np.ndarray:
+    """Element-wise odd-ratio power x^p := sign(x)·|x|^p (the paper's convention).
+
+    Args:
+        x: finite reals, any shape.
+        p: a finite real exponent ≥ 0.
+
+    Returns:
+        sign(x)·|x|^p, of x's shape (0^0 is 0: sign(0) = 0).
+
+    Raises:
+        ~scara_pin.exceptions.InvalidInputError: ``x`` or ``p`` not finite reals, p < 0, or a
+            power beyond float64's range (NonFiniteError, naming ``x``).
+    """
+    arr = real_array("x", x, "finite reals")
+    if not np.all(np.isfinite(arr)):
+        raise NonFiniteError("x", x, "finite reals")
+    p = real_scalar("p", p, "a finite exponent ≥ 0")
+    if not (math.isfinite(p) and p >= 0):
+        raise InvalidInputError("p", p, "a finite exponent ≥ 0")
+    with np.errstate(over="ignore"):
+        out = np.sign(arr) * np.abs(arr) ** p
+    if not np.all(np.isfinite(out)):
+        raise NonFiniteError("x", x, f"values whose power {p:g} is finite in float64", "the power overflows")
+    return out
+
+
+def real_scalar(
+    name: str, value: object, expected: str, *, error: type[InvalidInputError] = InvalidInputError
+) -> float:
+    """``value`` as a float if it is one real number, else ``error`` naming ``name``.
+
+    Python and numpy integers and floats, and 0-d real numpy arrays, are real numbers here;
+    bools, strings (also ``"9/11"`` or ``"0.5"``), complex numbers and arrays with more than
+    one entry are not. The value may be non-finite: the caller states the range.
+
+    Args:
+        name: the argument name for the error message.
+        value: the candidate.
+        expected: what was expected, in words, for the error message.
+        error: the :class:`~scara_pin.exceptions.InvalidInputError` subclass to raise.
+
+    Raises:
+        InvalidInputError: ``value`` is not a real number (as ``error``).
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise error(name, value, expected, f"not a real number ({type(value).__name__})")
+    try:
+        return float(value)
+    except OverflowError:  # an integer beyond float64's range
+        raise error(name, value, expected, "beyond float64's range") from None
+
+
+def real_array(
+    name: str, value: object, expected: str, *, error: type[InvalidInputError] = InvalidInputError
+) -> np.ndarray:
+    """A new float64 array of the real numbers in ``value`` (any shape), else ``error``.
+
+    Accepts nested lists and tuples, and numpy arrays, of integers and floats; refuses
+    strings, bools, complex numbers, other objects and ragged nesting, naming ``name``. The
+    result is always a copy (a gain kept from it never aliases the caller's array); entries
+    may be non-finite (the caller checks).
+
+    Args:
+        name: the argument name for the error message.
+        value: the candidate.
+        expected: what was expected, in words, for the error message.
+        error: the :class:`~scara_pin.exceptions.InvalidInputError` subclass to raise.
+
+    Raises:
+        InvalidInputError: ``value`` holds something other than real numbers (as ``error``).
+    """
+    if isinstance(value, str | bytes):
+        raise error(name, value, expected, "a string is not a number here")
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nesting, objects numpy cannot arrange
+        raise error(name, value, expected, str(exc)) from None
+    kind = raw.dtype.kind
+    if kind == "O":
+        flat = raw.ravel().tolist()
+        if not all(isinstance(x, numbers.Real) and not isinstance(x, bool | np.bool_) for x in flat):
+            raise error(name, value, expected, "entries that are not real numbers")
+        try:
+            return np.array(flat, dtype=float).reshape(raw.shape)
+        except OverflowError:  # integers beyond float64's range
+            raise error(name, value, expected, "entries beyond float64's range") from None
+    if kind not in "iuf":
+        raise error(name, value, expected, f"entries of dtype {raw.dtype} are not real numbers")
+    return np.array(raw, dtype=float, copy=True)
 
 
 def exponent(name: str, value: object, low: float, high: float, *, low_open: bool = True) -> float:
@@ -125,10 +229,7 @@ def exponent(name: str, value: object, low: float, high: float, *, low_open: boo
     Raises:
         ~scara_pin.exceptions.GainError: ``value`` is not a real number in the interval.
     """
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise GainError(name, value, "a real exponent") from None
+    x = real_scalar(name, value, "a real exponent", error=GainError)
     ok = (low < x if low_open else low <= x) and x <= high and np.isfinite(x)
     if not ok:
         raise GainError(name, value, f"an exponent in {'(' if low_open else '['}{low:g}, {high:g}]")
@@ -145,10 +246,7 @@ def nonnegative(name: str, value: object) -> float:
     Raises:
         ~scara_pin.exceptions.GainError: ``value`` is not a finite real number ≥ 0.
     """
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise GainError(name, value, "a finite number ≥ 0") from None
+    x = real_scalar(name, value, "a finite number ≥ 0", error=GainError)
     if not (np.isfinite(x) and x >= 0):
         raise GainError(name, value, "a finite number ≥ 0")
     return x

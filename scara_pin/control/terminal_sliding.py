@@ -63,10 +63,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ..exceptions import GainError
+from ..exceptions import GainError, NonFiniteError
 from ..model.dynamics import reference_torque
 from ..model.robot import Robot
-from .controller import ReferencePoint, diagonal_gain, exponent, nonnegative
+from .controller import ReferencePoint, diagonal_gain, exponent, nominal_robot, nonnegative, real_array
 
 #: The paper's reaching gain K per joint (Section 4) [N·m/(rad/s)^r for joints 1–3, N/(m/s)^r for joint 4].
 PAPER_K = (100.0, 50.0, 20.0, 100.0)
@@ -123,13 +123,37 @@ def terminal_power(x: np.ndarray, p: float, epsilon: float) -> tuple[np.ndarray,
 
     Returns:
         (φ, φ'), each of x's shape.
+
+    Raises:
+        ~scara_pin.exceptions.InvalidInputError: ``x`` not finite reals (NonFiniteError for NaN
+            or ±inf); ``p`` or ``epsilon`` out of range (GainError).
     """
-    arr = np.asarray(x, dtype=float)
+    arr = real_array("x", x, "finite errors [rad | m]")
+    if not np.all(np.isfinite(arr)):
+        raise NonFiniteError("x", x, "finite errors [rad | m]")
+    p = exponent("p", p, 0.5, 1.0)
+    epsilon = nonnegative("epsilon", epsilon)
     band = _band_coefficients(p, epsilon)
     pairs = [_phi(xi, p, epsilon, band) for xi in arr.ravel().tolist()]
     phi = np.array([pair[0] for pair in pairs]).reshape(arr.shape)
     dphi = np.array([pair[1] for pair in pairs]).reshape(arr.shape)
     return phi, dphi
+
+
+def _theta0(robot: Robot, regressor: RegressorFn, theta0: object) -> np.ndarray:
+    """θ0 as a new finite (m,) array, m the number of columns of Y at the neutral state, or GainError."""
+    expected = "finite base parameters θ0, shape (m,) for the regressor's m columns"
+    theta = real_array("theta0", theta0, expected, error=GainError)
+    zero = np.zeros(robot.nv)
+    y = np.asarray(regressor(pin.neutral(robot.model), zero, zero, zero))
+    if y.ndim != 2 or y.shape[0] != robot.nv:
+        raise GainError("regressor", regressor, f"a regressor returning (nv, m) = ({robot.nv}, m)", f"shape {y.shape}")
+    m = y.shape[1]
+    if theta.shape != (m,):
+        raise GainError("theta0", theta0, expected, f"shape {theta.shape}, the regressor has {m} columns")
+    if not np.all(np.isfinite(theta)):
+        raise GainError("theta0", theta0, expected, "non-finite entries")
+    return theta
 
 
 class TerminalSlidingController:
@@ -177,31 +201,34 @@ class TerminalSlidingController:
         alpha: ArrayLike = 0.0,
         k_linear: ArrayLike = 0.0,
     ) -> None:
-        n = robot.nv
+        n = nominal_robot(robot).nv
+        self.robot = robot
+        # the exponents first: the controller's name depends on them
+        self.p = exponent("p", p, 0.5, 1.0)
+        self.r = exponent("r", r, 0.0, 1.0)
         self.alpha = diagonal_gain("alpha", alpha, n, allow_zero=True)
         self.k_linear = diagonal_gain("k_linear", k_linear, n, allow_zero=True)
         if not np.allclose(self.alpha, np.diag(np.diag(self.alpha))):
             raise GainError("alpha", self.alpha, "a diagonal α (the surface acts joint by joint)")
         self.alpha_diag = np.diag(self.alpha).copy()
         fast = bool(np.any(self.alpha_diag > 0) or np.any(self.k_linear != 0))
-        self.name = ("GFTSM" if fast else "TSM") if p < 1 or r < 1 else "SMC"
-        self.robot = robot
+        self.name = ("GFTSM" if fast else "TSM") if self.p < 1 or self.r < 1 else "SMC"
         self.k = diagonal_gain("k", k, n)
         self.lam = diagonal_gain("lam", lam, n)
         if not np.allclose(self.lam, np.diag(np.diag(self.lam))):
             raise GainError("lam", self.lam, "a diagonal Λ (the power acts joint by joint)")
         self.lam_diag = np.diag(self.lam).copy()
         self.rho = nonnegative("rho", rho)
-        self.p = exponent("p", p, 0.5, 1.0)
-        self.r = exponent("r", r, 0.0, 1.0)
         self.epsilon = nonnegative("epsilon", epsilon)
         self.boundary_layer = nonnegative("boundary_layer", boundary_layer)
         if (regressor is None) != (theta0 is None):
             raise GainError("theta0", theta0, "given together with regressor (both or neither)")
         if self.rho > 0 and regressor is None:
             raise GainError("rho", rho, "0 when no regressor is given (the robust term needs Y)")
+        if regressor is not None and not callable(regressor):
+            raise GainError("regressor", regressor, "a callable Y(q, q̇, q̇r, q̈r) → (nv, m)")
         self.regressor = regressor
-        self.theta0 = None if theta0 is None else np.asarray(theta0, dtype=float).copy()
+        self.theta0 = None if theta0 is None else _theta0(robot, regressor, theta0)
         self.sliding_variable = np.zeros(n)
         # per-tick constants: the joint-wise gains as floats, the band's coefficients
         self._band = _band_coefficients(self.p, self.epsilon)
