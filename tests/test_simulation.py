@@ -13,6 +13,7 @@ from scara_pin.control.terminal_sliding import PAPER_LAMBDA, PAPER_P, TerminalSl
 from scara_pin.exceptions import NonFiniteError
 from scara_pin.model import TABLE1, kinetic_energy, potential_energy
 from scara_pin.sim.disturbances import MeasurementNoise, PositionKick
+from scara_pin.sim.limits import JointLimits
 from scara_pin.sim.simulator import TorqueLimit, simulate
 
 Q_MID = np.array([0.2, 1.5, 1.5, 0.0])  # elbow at ~86°, well inside the limits
@@ -135,7 +136,10 @@ def test_finite_time_convergence_matches_eq8(scara):
 def test_free_motion_conserves_energy(scara):
     """Zero torque: T + V is constant; RK4 with the default substeps keeps it to 1e-9 relative."""
     v0 = np.array([1.0, -1.5, 2.0, 0.05])
-    res = simulate(scara.copy(), ZeroTorque(), hold(Q_MID), duration=2.0, v0=v0, max_error=1e6)
+    # free motion: the slide falls through its stroke, so the limits are ignored (an explicit choice)
+    res = simulate(
+        scara.copy(), ZeroTorque(), hold(Q_MID), duration=2.0, v0=v0, max_error=1e6, joint_limits=JointLimits.IGNORE
+    )
     energy = np.array([kinetic_energy(scara, q, v) + potential_energy(scara, q) for q, v in zip(res.q, res.v)])
     assert np.abs(energy - energy[0]).max() < 1e-9 * abs(energy[0])
 
@@ -147,13 +151,17 @@ def test_divergence_stops_with_time_and_joint(scara):
     with pytest.raises(
         sp.SimulationDivergedError, match=r"at t = .* s, joint 4 \(index 3\): joint error beyond"
     ) as info:
-        simulate(scara.copy(), unstable, sine_reference, duration=2.0, q0=q0, max_error=0.5)
+        # the growing oscillation of joint 4 crosses its ±0.1 m stroke first: the limits are ignored
+        simulate(
+            scara.copy(), unstable, sine_reference, duration=2.0, q0=q0, max_error=0.5, joint_limits=JointLimits.IGNORE
+        )
     assert info.value.joint == 3 and 0 < info.value.time < 2.0 and abs(info.value.value) > 0.5
 
 
 def test_non_finite_torque_stops_the_run(scara):
     with pytest.raises(sp.SimulationDivergedError, match=r"t = 0.25 s, joint 3 .*non-finite"):
-        simulate(scara.copy(), NaNAfter(0.25), hold(Q_MID), duration=1.0)
+        # zero torque until then: the slide falls past its limit at 0.17 s unless the limits are ignored
+        simulate(scara.copy(), NaNAfter(0.25), hold(Q_MID), duration=1.0, joint_limits=JointLimits.IGNORE)
 
 
 def test_seeded_noisy_run_repeats_bit_for_bit(scara):
@@ -324,3 +332,104 @@ def test_non_finite_plant_state_stops_the_run(scara):
     # the overflow turns the whole state into NaN: the first non-finite joint is named
     with pytest.raises(sp.SimulationDivergedError, match=r"t = 0.051 s, joint 1 \(index 0\): non-finite plant state"):
         simulate(scara.copy(), Huge(), hold(Q_MID), duration=0.5, max_error=1e300)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        # issue 13, item 11: simulate(dt=0.3, duration=0.2) ended at 0.3 s
+        (dict(dt=0.3, duration=0.2), r"^duration: expected a whole number ≥ 1 of periods dt = 0.3 s"),
+        (dict(duration=0.0105), r"^duration: expected a whole number ≥ 1 of periods dt = 0.001 s.*10.5"),
+        (dict(duration=0.0), r"^duration: expected a finite number > 0 \[s\]"),
+        # issue 13, item 10: duration=1e300 (a memory error, or a hang)
+        (dict(duration=1e300), r"^duration: expected at most 1e\+07 periods of dt = 0.001 s.*3.5 GB"),
+        (dict(duration="1"), r"^duration: expected a finite number > 0 \[s\], got '1'"),
+        (dict(dt=True), r"^dt: expected a finite number > 0 \[s\], got True"),
+        (dict(dt=np.array([1e-3])), r"^dt: expected a finite number > 0"),
+        (dict(substeps=True), r"^substeps: expected an integer ≥ 1"),
+        # issue 13, item 10: noise, max_error or torque_disturbance of the wrong shape (broadcast errors)
+        (dict(noise=MeasurementNoise(q_std=[1e-3] * 3)), r"^noise.q_std: expected a scalar or \(4,\) standard"),
+        (dict(noise=MeasurementNoise(v_std=[1e-3] * 5)), r"^noise.v_std: expected a scalar or \(4,\) standard"),
+        (dict(noise="loud"), r"^noise: expected None or a MeasurementNoise"),
+        (dict(max_error=[1.0, 2.0, 3.0]), r"^max_error: expected positive bounds \[rad \| m\], a scalar or \(4,\)"),
+        (dict(max_error=np.ones((4, 1))), r"(?s)^max_error: expected positive bounds.*shape \(4, 1\)"),
+        (dict(max_error="big"), r"^max_error: expected positive bounds.*a string is not a number"),
+        (dict(max_error=[1, 1, 1, np.nan]), r"^max_error: expected positive bounds"),
+        (
+            dict(torque_disturbance=lambda t: np.zeros(3)),
+            r"^torque_disturbance\(0\): expected an array of shape \(4,\)",
+        ),
+        (dict(torque_disturbance=lambda t: 0.0), r"^torque_disturbance\(0\): expected an array of shape \(4,\)"),
+        (dict(torque_disturbance=lambda t: [0, 0, 0, np.inf]), r"^torque_disturbance\(0\): expected finite entries"),
+        (dict(torque_disturbance=lambda t: "τ"), r"^torque_disturbance\(0\): expected \(4,\).*string"),
+        (dict(torque_disturbance=np.zeros(4)), r"^torque_disturbance: expected None or a callable"),
+        (dict(kicks=PositionKick(time=0.1, joint=0, delta=0.1)), r"^kicks: expected a sequence of PositionKick"),
+        (dict(kicks=[(0.1, 0, 0.1)]), r"^kicks: expected a sequence of PositionKick"),
+        (dict(kicks=3), r"^kicks: expected a sequence of PositionKick"),
+    ],
+)
+def test_bad_arguments_are_named(scara, kwargs, match):
+    kwargs = {"duration": 0.1, **kwargs}
+    with pytest.raises(sp.InvalidInputError, match=match):
+        simulate(scara.copy(), ZeroTorque(), hold(Q_MID), **kwargs)
+
+
+def test_a_duration_on_the_grid_within_rounding_is_accepted(scara):
+    res = simulate(scara.copy(), ZeroTorque(), hold(Q_MID), duration=0.1 + 1e-12, torque_disturbance=_gravity(scara))
+    assert res.t[-1] == pytest.approx(0.1) and len(res.t) == 101
+    res = simulate(scara.copy(), ZeroTorque(), hold(Q_MID), dt=0.3, duration=0.3, torque_disturbance=_gravity(scara))
+    assert res.t.tolist() == [0.0, 0.3]
+
+
+def _gravity(scara):
+    g4 = sp.gravity(scara, Q_MID)[3]
+    tau_d = np.array([0.0, 0.0, 0.0, -g4])
+    return lambda t: tau_d
+
+
+def test_a_torque_disturbance_that_goes_wrong_later_is_named(scara):
+    """Checked at every call, not only at t = 0: a wrong shape later is a named error too."""
+    good = _gravity(scara)
+
+    def later(t):
+        return good(t) if t < 0.05 else good(t)[:2]
+
+    with pytest.raises(sp.InvalidInputError, match=r"^torque_disturbance\(0\.05\): expected an array of shape \(4,\)"):
+        simulate(scara.copy(), ZeroTorque(), hold(Q_MID), duration=0.1, torque_disturbance=later)
+
+
+def test_plant_and_controller_are_checked(scara):
+    with pytest.raises(sp.InvalidInputError, match=r"^plant: expected a scara_pin Robot"):
+        simulate("scara", ZeroTorque(), hold(Q_MID), duration=0.1)
+    with pytest.raises(sp.InvalidInputError, match=r"^controller: expected a Controller"):
+        simulate(scara.copy(), object(), hold(Q_MID), duration=0.1)
+
+
+class Strings:
+    name = "strings"
+
+    def reset(self):
+        pass
+
+    def compute(self, t, q, v, reference):
+        return ["0"] * len(v)
+
+
+def test_a_controller_returning_no_numbers_is_named(scara):
+    with pytest.raises(sp.SimulationDivergedError, match=r"t = 0 s, state: controller strings returned no real torque"):
+        simulate(scara.copy(), Strings(), hold(Q_MID), duration=0.1)
+
+
+def test_overflow_in_the_loop_is_an_error_not_a_warning(scara):
+    """A huge initial velocity overflows the plant's state: the run stops with the named error,
+    and numpy's overflow warnings (errors under this suite's settings) are not raised."""
+    with pytest.raises(sp.SimulationDivergedError, match=r"non-finite"):
+        simulate(
+            scara.copy(),
+            ZeroTorque(),
+            hold(Q_MID),
+            duration=0.1,
+            v0=[1e300, 1e300, 0, 0],
+            max_error=np.inf,
+            joint_limits=JointLimits.IGNORE,
+        )

@@ -2,12 +2,14 @@
 
 from . import metrics
 from .disturbances import MeasurementNoise, PositionKick
+from .limits import JointLimits
 from .plants import perturbed_plant, random_plants, scara_plant
 from .results import SimulationResult
 from .simulator import DEFAULT_SUBSTEPS, TorqueLimit, simulate
 
 __all__ = [
     "DEFAULT_SUBSTEPS",
+    "JointLimits",
     "MeasurementNoise",
     "PositionKick",
     "SimulationResult",

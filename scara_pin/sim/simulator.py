@@ -13,7 +13,14 @@ number of substeps is chosen by measurement (docs/controllers.md, ``benchmarks/b
 
 Divergence stops the run: a non-finite state or torque, or a joint error |q − q_d| beyond
 ``max_error``, raises :class:`~scara_pin.exceptions.SimulationDivergedError` with the time and
-the joint.
+the joint. Floating-point overflow inside the loop raises no numpy warning: it shows up as a
+non-finite state or torque, and that is the error.
+
+Joint limits
+------------
+The plant's position limits are checked at the end of every RK4 substep and after every kick,
+under a policy chosen by ``joint_limits`` (:mod:`scara_pin.sim.limits`: stop with an error by
+default, a hard stop, or ignore them).
 
 Cost
 ----
@@ -33,25 +40,35 @@ from __future__ import annotations
 
 import enum
 import logging
+import math
 from collections.abc import Callable, Sequence
+from operator import le
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, is_finite_vector, positive_scalar
-from ..control.controller import Controller, ReferencePoint
+from .._validation import as_array, as_vector, is_finite_vector
+from ..control.controller import Controller, ReferencePoint, real_array, real_scalar
 from ..control.references import TabulatedReference, as_reference_point, reference_function
-from ..exceptions import InvalidInputError, SimulationDivergedError
+from ..exceptions import InvalidInputError, ShapeError, SimulationDivergedError
 from ..model.dynamics import aba
 from ..model.robot import Robot
-from .disturbances import MeasurementNoise, PositionKick
+from .disturbances import MeasurementNoise, PositionKick, checked_disturbance, checked_kicks, noise_std
+from .limits import JointLimits, check_start, position_limits
 from .results import SimulationResult
 
 log = logging.getLogger(__name__)
 
 #: Plant RK4 steps per controller period (chosen by measurement, see docs/controllers.md).
 DEFAULT_SUBSTEPS = 2
+
+#: Most controller ticks one run may record: each costs (3 nq + 6 nv + 7) float64 (≈ 350 bytes
+#: for the SCARA), so 1e7 ticks (2.8 hours at 1 ms) take ≈ 3.5 GB.
+MAX_TICKS = 10_000_000
+
+#: Relative tolerance on ``duration`` being a whole number of periods ``dt``.
+GRID_TOLERANCE = 1e-9
 
 
 class TorqueLimit(enum.Enum):
@@ -85,6 +102,7 @@ def simulate(
     noise: MeasurementNoise | None = None,
     torque_limit: TorqueLimit | Sequence[float] | np.ndarray | None = None,
     max_error: float | Sequence[float] = 1.0,
+    joint_limits: JointLimits = JointLimits.RAISE,
     meta: dict | None = None,
 ) -> SimulationResult:
     """Run ``controller`` on ``plant`` along ``reference`` for ``duration`` seconds.
@@ -93,52 +111,70 @@ def simulate(
         plant: the simulated robot (true parameters, payload).
         controller: a :class:`~scara_pin.control.Controller`; it is reset first.
         reference: t [s] → ReferencePoint or (q_d, q̇_d, q̈_d), or an object with ``evaluate(t)``.
-        duration: simulated time [s]; N = round(duration/dt) + 1 samples.
+        duration: simulated time [s], a whole number ≥ 1 of periods ``dt`` (within 1e-9
+            relative), at most :data:`MAX_TICKS` of them; N = duration/dt + 1 samples.
         q0: initial plant configuration, shape (nq,) [rad | m]; default the reference's q_d(0)
             (a perfect start).
         v0: initial plant velocity, shape (nv,) [rad/s | m/s]; default the reference's q̇_d(0).
         dt: controller sampling period [s] (zero-order hold).
         substeps: RK4 steps of the plant per period (≥ 1).
-        torque_disturbance: τ_d(t) [N·m | N] of Eq. (1), shape (nv,), subtracted from τ.
+        torque_disturbance: τ_d(t) [N·m | N] of Eq. (1), shape (nv,), subtracted from τ; called
+            at every RK4 stage, its output checked (shape, finiteness) each time.
         kicks: position disturbances of the plant (:class:`~scara_pin.sim.disturbances.PositionKick`).
         noise: measurement noise (:class:`~scara_pin.sim.disturbances.MeasurementNoise`), seeded.
         torque_limit: None (no limit), :attr:`TorqueLimit.MODEL` (the URDF effort limits) or
             (nv,) [N·m | N]; τ is clipped to ±limit. Strings are not accepted (the former
             ``"model"`` is :attr:`TorqueLimit.MODEL`).
-        max_error: bound on |q_i − q_d,i| [rad | m], scalar or (nv,); beyond it the run stops.
+        max_error: bound on |q_i − q_d,i| [rad | m], scalar or (nv,), each > 0 (inf: no
+            bound); beyond it the run stops.
+        joint_limits: what to do at a joint beyond its URDF position limit (:class:`JointLimits`,
+            module docstring); recorded in the result's ``meta``.
         meta: plain data stored in the result.
 
     Returns:
         A :class:`~scara_pin.sim.results.SimulationResult`.
 
     Raises:
-        InvalidInputError: bad arguments (shapes, NaN, non-positive dt, unknown joint).
+        InvalidInputError: bad arguments (shapes, NaN, non-positive dt, a duration off the grid,
+            unknown joint, an initial state beyond the joint limits), each naming the argument.
         SimulationDivergedError: non-finite state or torque, or an error beyond ``max_error``.
+        JointLimitError: under :attr:`JointLimits.RAISE`, a joint beyond its position limit.
     """
+    if not isinstance(plant, Robot):
+        raise InvalidInputError("plant", plant, "a scara_pin Robot (the simulated plant)")
+    if not (callable(getattr(controller, "compute", None)) and callable(getattr(controller, "reset", None))):
+        raise InvalidInputError("controller", controller, "a Controller (reset() and compute(t, q, v, reference))")
     model, data = plant.model, plant.data
     nq, nv = model.nq, model.nv
-    dt = positive_scalar("dt", dt)
-    duration = positive_scalar("duration", duration, allow_zero=True)
-    if not (isinstance(substeps, int | np.integer) and substeps >= 1):
+    dt = _positive("dt", dt, "a finite number > 0 [s]")
+    n_steps = _ticks(duration, dt)
+    if not (isinstance(substeps, int | np.integer) and not isinstance(substeps, bool) and substeps >= 1):
         raise InvalidInputError("substeps", substeps, "an integer ≥ 1")
+    if not isinstance(joint_limits, JointLimits):
+        raise InvalidInputError("joint_limits", joint_limits, "a JointLimits (RAISE, HARD_STOP or IGNORE)")
+    if torque_disturbance is not None and not callable(torque_disturbance):
+        raise InvalidInputError("torque_disturbance", torque_disturbance, "None or a callable t [s] → τ_d, (nv,)")
     ref_fn = reference_function(reference)
-    n_steps = int(round(duration / dt))
     ref0 = as_reference_point(ref_fn(0.0), nq, nv, 0.0)
     q = ref0.q.copy() if q0 is None else as_vector("q0", q0, nq).copy()
     v = ref0.v.copy() if v0 is None else as_vector("v0", v0, nv).copy()
-    bound = np.broadcast_to(np.asarray(max_error, dtype=float), (nv,)).copy()
-    if not np.all(bound > 0):
-        raise InvalidInputError("max_error", max_error, "positive bounds [rad | m]")
+    bound = _max_error(max_error, nv)
     limit = _torque_limit(plant, torque_limit)
-    for kick in kicks:
-        if not 0 <= kick.joint < nv:
-            raise InvalidInputError("kicks", kick, f"a joint index in [0, {nv})")
+    stops = None if joint_limits is JointLimits.IGNORE else position_limits(model)
+    if stops is not None:
+        check_start("q0" if q0 is not None else "reference(0).q", q, model, stops)
+    kicks = checked_kicks(kicks, nv)
     pending = sorted(kicks, key=lambda k: k.time)
     gen, q_std, v_std = None, None, None
     if noise is not None:
+        if not isinstance(noise, MeasurementNoise):
+            raise InvalidInputError("noise", noise, "None or a MeasurementNoise")
         gen = np.random.default_rng(noise.seed)
-        q_std = np.broadcast_to(np.asarray(noise.q_std, float), (nv,))
-        v_std = np.broadcast_to(np.asarray(noise.v_std, float), (nv,))
+        q_std = noise_std("noise.q_std", noise.q_std, nv)
+        v_std = noise_std("noise.v_std", noise.v_std, nv)
+    if torque_disturbance is not None:
+        disturbance = checked_disturbance(torque_disturbance, nv)
+        disturbance(0.0)  # the shape and finiteness once, before the run
 
     n = n_steps + 1
     ts = dt * np.arange(n)
@@ -165,8 +201,7 @@ def simulate(
         vv = x[nq:]
         if torque_disturbance is None:
             return concatenate((vv, aba(model, data, x[:nq], vv, tau)))
-        u = tau - np.asarray(torque_disturbance(t), dtype=float)
-        return concatenate((vv, aba(model, data, x[:nq], vv, u)))
+        return concatenate((vv, aba(model, data, x[:nq], vv, tau - disturbance(t))))
 
     def on_manifold(x: np.ndarray, dx: np.ndarray) -> np.ndarray:
         """The sum x ⊕ dx: q ⊕ dq on the configuration manifold, q̇ + dq̇."""
@@ -174,60 +209,77 @@ def simulate(
 
     plus = np.add if vector_space else on_manifold  # np.add(x, dx) is x + dx, without a Python call
 
+    if stops is not None:
+        lower, upper = stops.lower, stops.upper
+        at_limit = stops.hard_stop if joint_limits is JointLimits.HARD_STOP else stops.raise_at
+
     x = np.concatenate((q, v))
     tau = np.zeros(nv)
     controller.reset()
-    for k in range(n):
-        t = float(ts[k])
-        while pending and pending[0].time <= t + 1e-12:
-            kick = pending.pop(0)
-            dq = np.zeros(nv)
-            dq[kick.joint] = kick.delta
-            x = np.concatenate((pin.integrate(model, x[:nq], dq), x[nq:]))
-            log.debug("position kick %s applied at t = %.6g s", kick, t)
-        q, v = x[:nq], x[nq:]
-        if table is not None:
-            ref = ReferencePoint(q=rec_qr[k], v=rec_vr[k], a=rec_ar[k])
-        else:
-            ref = ref0 if k == 0 else as_reference_point(ref_fn(t), nq, nv, t)
-            rec_qr[k], rec_vr[k], rec_ar[k] = ref.q, ref.v, ref.a
-        err = pin.difference(model, ref.q, q).tolist()
-        if not (max(map(abs, err)) <= uniform if uniform else all(map(_within, err, bounds))):
-            j = next(i for i, (e, b) in enumerate(zip(err, bounds)) if not abs(e) <= b)  # NaN fails too
-            raise SimulationDivergedError(t, j, err[j], f"joint error beyond the bound {bounds[j]:g}")
-        q_meas, v_meas = q, v
-        if gen is not None:
-            q_meas = pin.integrate(model, q, q_std * gen.standard_normal(nv))
-            v_meas = v + v_std * gen.standard_normal(nv)
-        tau = controller.compute(t, q_meas, v_meas, ref)
-        if type(tau) is not np.ndarray or tau.dtype != np.float64:
-            tau = np.asarray(tau, dtype=float)
-        if tau.shape != (nv,) or not is_finite_vector(tau):
-            j = int(np.flatnonzero(~np.isfinite(tau))[0]) if tau.shape == (nv,) else None
-            raise SimulationDivergedError(
-                t, j, tau, f"controller {controller.name} returned a non-finite or mis-shaped torque"
-            )
-        if limit is not None:
-            tau = np.minimum(np.maximum(tau, neg_limit), limit)
-        rec_x[k], rec_tau[k] = x, tau
-        if rec_s is not None:
-            rec_s[k] = controller.sliding_variable
-        if k == n - 1:
-            break
-        for i in range(substeps):
-            ti = t + i * h
-            k1 = deriv(x, ti)
-            k2 = deriv(plus(x, half_h * k1), ti + half_h)
-            k3 = deriv(plus(x, half_h * k2), ti + half_h)
-            k4 = deriv(plus(x, h * k3), ti + h)
-            x = plus(x, sixth_h * (k1 + k4 + 2.0 * (k2 + k3)))  # (h/6)(k1 + 2 k2 + 2 k3 + k4)
-        if not is_finite_vector(x):
+    # overflow in the loop is reported by the checks (a non-finite state or torque), not as a warning
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        for k in range(n):
+            t = float(ts[k])
+            if pending and pending[0].time <= t + 1e-12:
+                while pending and pending[0].time <= t + 1e-12:
+                    kick = pending.pop(0)
+                    dq = np.zeros(nv)
+                    dq[kick.joint] = kick.delta
+                    x = np.concatenate((pin.integrate(model, x[:nq], dq), x[nq:]))
+                    log.debug("position kick %s applied at t = %.6g s", kick, t)
+                if stops is not None:
+                    x = at_limit(x, t)
             q, v = x[:nq], x[nq:]
-            bad = ~np.isfinite(v)
-            if vector_space:  # joint-wise configuration: a non-finite q_i names joint i too
-                bad |= ~np.isfinite(q)
-            j = int(np.flatnonzero(bad)[0]) if bad.any() else None
-            raise SimulationDivergedError(t + dt, j, x.copy(), "non-finite plant state")
+            if table is not None:
+                ref = ReferencePoint(q=rec_qr[k], v=rec_vr[k], a=rec_ar[k])
+            else:
+                ref = ref0 if k == 0 else as_reference_point(ref_fn(t), nq, nv, t)
+                rec_qr[k], rec_vr[k], rec_ar[k] = ref.q, ref.v, ref.a
+            err = pin.difference(model, ref.q, q).tolist()
+            if not (max(map(abs, err)) <= uniform if uniform else all(map(_within, err, bounds))):
+                j = next(i for i, (e, b) in enumerate(zip(err, bounds)) if not abs(e) <= b)  # NaN fails too
+                raise SimulationDivergedError(t, j, err[j], f"joint error beyond the bound {bounds[j]:g}")
+            q_meas, v_meas = q, v
+            if gen is not None:
+                q_meas = pin.integrate(model, q, q_std * gen.standard_normal(nv))
+                v_meas = v + v_std * gen.standard_normal(nv)
+            tau = controller.compute(t, q_meas, v_meas, ref)
+            if type(tau) is not np.ndarray or tau.dtype != np.float64:
+                tau = _torque_array(tau, controller, t)
+            if tau.shape != (nv,) or not is_finite_vector(tau):
+                j = int(np.flatnonzero(~np.isfinite(tau))[0]) if tau.shape == (nv,) else None
+                raise SimulationDivergedError(
+                    t, j, tau, f"controller {controller.name} returned a non-finite or mis-shaped torque"
+                )
+            if limit is not None:
+                tau = np.minimum(np.maximum(tau, neg_limit), limit)
+            rec_x[k], rec_tau[k] = x, tau
+            if rec_s is not None:
+                rec_s[k] = controller.sliding_variable
+            if k == n - 1:
+                break
+            xl = None
+            for i in range(substeps):
+                ti = t + i * h
+                k1 = deriv(x, ti)
+                k2 = deriv(plus(x, half_h * k1), ti + half_h)
+                k3 = deriv(plus(x, half_h * k2), ti + half_h)
+                k4 = deriv(plus(x, h * k3), ti + h)
+                x = plus(x, sixth_h * (k1 + k4 + 2.0 * (k2 + k3)))  # (h/6)(k1 + 2 k2 + 2 k3 + k4)
+                if stops is not None:  # the limits: two comparisons a joint on the state as floats
+                    xl = x.tolist()
+                    if not (all(map(le, lower, xl)) and all(map(le, xl, upper))):  # NaN fails too
+                        x = at_limit(x, t + (i + 1) * h)  # raises, or projects onto the stop
+            # finite state: one sum (of the floats the limit check made, if it ran; a projection
+            # onto a stop keeps a finite state finite)
+            finite = math.isfinite(sum(xl)) if xl is not None else False
+            if not finite and not is_finite_vector(x):
+                q, v = x[:nq], x[nq:]
+                bad = ~np.isfinite(v)
+                if vector_space:  # joint-wise configuration: a non-finite q_i names joint i too
+                    bad |= ~np.isfinite(q)
+                j = int(np.flatnonzero(bad)[0]) if bad.any() else None
+                raise SimulationDivergedError(t + dt, j, x.copy(), "non-finite plant state")
 
     rec_q, rec_v = np.ascontiguousarray(rec_x[:, :nq]), np.ascontiguousarray(rec_x[:, nq:])
     info = {
@@ -236,6 +288,7 @@ def simulate(
         "dt": dt,
         "substeps": substeps,
         "torque_limit": None if limit is None else limit.tolist(),
+        "joint_limits": joint_limits.value,
         "kicks": [dict(time=k.time, joint=k.joint, delta=k.delta) for k in kicks],
         "noise": None
         if noise is None
@@ -257,6 +310,56 @@ def simulate(
         substeps=substeps,
         meta=info,
     )
+
+
+def _positive(name: str, value: object, expected: str) -> float:
+    """A finite real > 0 (strings, bools, complex and arrays refused), or InvalidInputError."""
+    x = real_scalar(name, value, expected)
+    if not (math.isfinite(x) and x > 0):
+        raise InvalidInputError(name, value, expected)
+    return x
+
+
+def _ticks(duration: object, dt: float) -> int:
+    """The number of periods in ``duration``: a whole number ≥ 1 of ``dt``, ≤ MAX_TICKS."""
+    duration = _positive("duration", duration, "a finite number > 0 [s]")
+    periods = duration / dt
+    if periods > MAX_TICKS:
+        raise InvalidInputError(
+            "duration",
+            duration,
+            f"at most {MAX_TICKS:.0e} periods of dt = {dt:g} s",
+            f"{periods:.3g} periods; every tick is recorded (≈ 350 bytes for the SCARA), 1e7 ticks ≈ 3.5 GB",
+        )
+    n = round(periods)
+    if n < 1 or abs(n * dt - duration) > GRID_TOLERANCE * duration:
+        raise InvalidInputError(
+            "duration",
+            duration,
+            f"a whole number ≥ 1 of periods dt = {dt:g} s (within {GRID_TOLERANCE:g} relative)",
+            f"duration/dt = {periods:.12g}",
+        )
+    return n
+
+
+def _max_error(max_error: object, nv: int) -> np.ndarray:
+    """``max_error`` as (nv,) bounds > 0 (inf allowed), from a scalar or an (nv,) array."""
+    expected = f"positive bounds [rad | m], a scalar or ({nv},)"
+    arr = real_array("max_error", max_error, expected)
+    if arr.shape not in ((), (nv,)):
+        raise ShapeError("max_error", max_error, expected, f"shape {arr.shape}")
+    if not np.all(arr > 0):  # NaN fails too
+        raise InvalidInputError("max_error", max_error, expected)
+    return np.broadcast_to(arr, (nv,)).copy()
+
+
+def _torque_array(tau: object, controller: object, t: float) -> np.ndarray:
+    """A controller's output that is not a float64 ndarray, as one (real entries), or the error."""
+    try:
+        return real_array("tau", tau, "real torques")
+    except InvalidInputError:
+        name = getattr(controller, "name", type(controller).__name__)
+        raise SimulationDivergedError(t, None, tau, f"controller {name} returned no real torque array") from None
 
 
 def _within(error: float, bound: float) -> bool:
