@@ -73,3 +73,38 @@ def test_bad_noise_names_the_field(field, value, expected):
 def test_bad_std_shape_is_in_the_message():
     with pytest.raises(InvalidInputError, match=r"\(shape \(1, 2\)\)$"):
         MeasurementNoise(v_std=[[1e-4, 1e-4]])
+
+
+@pytest.mark.parametrize(
+    "kwargs, argument",
+    [
+        # issue 13, items 10 and 11: each listed case is named
+        (dict(KICK, joint=1.5), "joint"),
+        (dict(KICK, time=math.nan), "time"),
+        (dict(KICK, time=10**400), "time"),
+        (dict(KICK, joint=np.bool_(True)), "joint"),
+        (dict(KICK, delta=1j), "delta"),
+    ],
+)
+def test_the_issues_kicks_are_named(kwargs, argument):
+    with pytest.raises(InvalidInputError, match=rf"^{argument}: expected") as info:
+        PositionKick(**kwargs)
+    assert info.value.argument == argument
+
+
+@pytest.mark.parametrize(
+    "kwargs, argument",
+    [
+        (dict(q_std=-1e-3), "q_std"),
+        (dict(v_std=[1e-3, -1e-3]), "v_std"),
+        (dict(q_std=np.array([1e-3 + 1e-3j])), "q_std"),  # complex: named, no ComplexWarning
+        (dict(q_std=np.array([True, False])), "q_std"),
+        (dict(v_std=[[1e-3], [1e-3, 2e-3]]), "v_std"),  # ragged
+        (dict(seed=-1), "seed"),
+        (dict(seed=2.0), "seed"),
+    ],
+)
+def test_the_issues_noise_is_named(kwargs, argument):
+    with pytest.raises(InvalidInputError, match=rf"^{argument}: expected") as info:
+        MeasurementNoise(**kwargs)
+    assert info.value.argument == argument

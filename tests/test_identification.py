@@ -53,3 +53,31 @@ def test_midpoint_samples_shapes_and_a_too_short_run(experiment):
     assert q.shape == v.shape == a.shape == tau.shape == (len(run.t) - 1, 4)
     with pytest.raises(sp.InvalidInputError, match="^result: expected a run with at least two samples"):
         midpoint_samples(run.window(0.0, 0.0))
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        # issue 13, item 10: identify_scara(res, start=5) on a 4 s run (an unnamed numpy error)
+        (dict(start=5.0), r"^start: expected a finite time ≤ 3.999 s, the start of the run's last interval"),
+        (dict(start=float("nan")), r"^start: expected a finite time ≤ 3.999 s"),
+        (dict(start="1"), r"^start: expected a finite time \[s\], got '1'"),
+        (dict(seed=-1, torque_noise_std=0.1), r"^seed: expected a generator seed, an integer ≥ 0, got -1"),
+        (dict(seed=1.5), r"^seed: expected a generator seed, an integer ≥ 0"),
+        (dict(torque_noise_std=-0.1), r"^torque_noise_std: expected a finite std ≥ 0"),
+        (
+            dict(torque_noise_std=[0.1, 0.1]),
+            r"^torque_noise_std: expected a finite std ≥ 0 \[N·m \| N\], scalar or \(4,\)",
+        ),
+        (dict(torque_noise_std="loud"), r"^torque_noise_std: expected .*a string is not a number here"),
+    ],
+)
+def test_bad_arguments_are_named(experiment, kwargs, match):
+    _, run = experiment
+    with pytest.raises(sp.InvalidInputError, match=match):
+        identify_scara(run, **kwargs)
+
+
+def test_a_result_that_is_not_a_scara_run_is_named():
+    with pytest.raises(sp.InvalidInputError, match=r"^result: expected a SimulationResult of the SCARA"):
+        identify_scara({"t": [0, 1]})

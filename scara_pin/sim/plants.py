@@ -9,15 +9,22 @@ has are refused with :class:`~scara_pin.exceptions.PhysicalConsistencyError`.
 from __future__ import annotations
 
 import dataclasses
+import numbers
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
 
+from ..control.controller import real_scalar
 from ..exceptions import InvalidInputError, PhysicalConsistencyError
 from ..model.parameters import NOMINAL_BASE, TABLE1, Payload, fit_free_choices, perturb, scara_link_inertias
 from ..model.robot import Robot
 from ..model.scara import scara_base_parameters, scara_geometry
+
+
+def _integer(value: object) -> bool:
+    """Whether ``value`` is an integer (Python or numpy), not a bool."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_)
 
 
 def scara_plant(
@@ -52,6 +59,8 @@ def scara_plant(
         model.inertias[j] = pin.Inertia(link.mass, np.asarray(link.com, float), np.asarray(link.inertia_com, float))
     model.armature = armature
     if payload is not None:
+        if not isinstance(payload, Payload):
+            raise InvalidInputError("payload", payload, "None or a Payload")
         frame = model.frames[plant.tool_frame_id]
         r = payload.radius
         sphere = pin.Inertia(payload.mass, np.asarray(payload.offset, float), np.eye(3) * 0.4 * payload.mass * r * r)
@@ -109,11 +118,17 @@ def random_plants(
     Raises:
         PhysicalConsistencyError: ``max_tries`` draws in a row were infeasible.
     """
-    if not (isinstance(count, int) and count >= 0):
+    if not _integer(count) or count < 0:
         raise InvalidInputError("count", count, "an integer ≥ 0")
-    if not (0 <= max_fraction < 1):
+    if not _integer(max_tries) or max_tries < 1:
+        raise InvalidInputError("max_tries", max_tries, "an integer ≥ 1")
+    if not _integer(seed) or seed < 0:
+        raise InvalidInputError("seed", seed, "a generator seed, an integer ≥ 0")
+    if not (0 <= real_scalar("max_fraction", max_fraction, "a fraction in [0, 1)") < 1):
         raise InvalidInputError("max_fraction", max_fraction, "a fraction in [0, 1)")
-    gen = np.random.default_rng(seed)
+    if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+        raise InvalidInputError("names", names, "a sequence of base-parameter names")
+    gen = np.random.default_rng(int(seed))
     out = []
     for i in range(count):
         for _ in range(max_tries):

@@ -13,10 +13,13 @@ interval's midpoint, whose error is O(dt²) for a smooth motion.
 
 from __future__ import annotations
 
+import math
+import numbers
 from collections.abc import Mapping
 
 import numpy as np
 
+from ..control.controller import real_array, real_scalar
 from ..exceptions import InvalidInputError
 from ..model import scara_regressor as sr
 from ..model.reduction import identify
@@ -58,16 +61,32 @@ def identify_scara(
         The base parameters by name (:data:`scara_pin.model.scara_regressor.COLUMNS`).
 
     Raises:
-        InvalidInputError: the run does not excite every base parameter (rank-deficient).
+        InvalidInputError: not a SCARA run, ``start`` leaving no interval of the run, a bad noise
+            std or seed (each naming the argument), or a run that does not excite every base
+            parameter (rank-deficient).
     """
+    if not isinstance(result, SimulationResult) or result.q.ndim != 2 or result.q.shape[1:] != (4,):
+        raise InvalidInputError("result", result, "a SimulationResult of the SCARA (q of shape (N, 4))")
+    std = real_array("torque_noise_std", torque_noise_std, "a finite std ≥ 0 [N·m | N], scalar or (4,)")
+    if std.shape not in ((), (4,)) or not np.all(np.isfinite(std)) or np.any(std < 0):
+        raise InvalidInputError("torque_noise_std", torque_noise_std, "a finite std ≥ 0 [N·m | N], scalar or (4,)")
+    if isinstance(seed, bool | np.bool_) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise InvalidInputError("seed", seed, "a generator seed, an integer ≥ 0")
+    start = real_scalar("start", start, "a finite time [s]")
     q, v, a, tau = midpoint_samples(result)
+    last = float(result.t[-2])  # the start of the run's last interval
+    if not (math.isfinite(start) and start <= last + 1e-12):
+        raise InvalidInputError(
+            "start",
+            start,
+            f"a finite time ≤ {last:g} s, the start of the run's last interval",
+            "no sample would be left",
+        )
     keep = result.t[:-1] >= start - 1e-12
     q, v, a, tau = q[keep], v[keep], a[keep], tau[keep]
-    if torque_noise_std:
-        gen = np.random.default_rng(seed)
-        tau = tau + np.broadcast_to(np.asarray(torque_noise_std, float), (tau.shape[1],)) * gen.standard_normal(
-            tau.shape
-        )
+    if np.any(std):
+        gen = np.random.default_rng(int(seed))
+        tau = tau + np.broadcast_to(std, (tau.shape[1],)) * gen.standard_normal(tau.shape)
     y = np.stack([sr.regressor(qk, vk, vk, ak) for qk, vk, ak in zip(q, v, a)])
     theta = identify(y, tau)
     return dict(zip(sr.COLUMNS, (float(x) for x in theta)))
