@@ -394,3 +394,68 @@ def test_joint_sine_derivatives_and_errors():
         sp.JointSine(centre=[0, 0, 0], amplitude=[1, 1])
     with pytest.raises(sp.InvalidInputError, match=r"^angular_velocity: expected a finite number > 0"):
         sp.JointSine(centre=[0], amplitude=[1], angular_velocity=0.0)
+
+
+def test_check_dt_longer_than_the_path_is_refused(scara):
+    """Issue 13, item 11: JointReference(check_dt=10) checked only t = 0."""
+    with pytest.raises(sp.InvalidInputError, match=r"^check_dt: expected a step ≤ the path's duration 3 s, got 10"):
+        JointReference(robot=scara, path=PAPER_CIRCLE, check_dt=10)
+    with pytest.raises(sp.InvalidInputError, match=r"^check_dt: expected a real number, got '1e-3'"):
+        JointReference(robot=scara, path=PAPER_CIRCLE, check_dt="1e-3")
+
+
+def test_the_check_includes_the_end_of_the_path():
+    from scara_pin.control.references import _check_times
+
+    t = _check_times(0.7, 3.0)
+    np.testing.assert_allclose(t, [0.0, 0.7, 1.4, 2.1, 2.8, 3.0])
+    assert len(_check_times(1e-3, 3.0)) == 3001 and _check_times(1e-3, 3.0)[-1] == pytest.approx(3.0)
+
+
+def test_a_path_unreachable_only_at_its_end_is_caught(scara):
+    """A path that leaves the workspace in its last 0.1 s, checked every 0.7 s: the end is checked."""
+
+    class Escape:
+        duration = 3.0
+
+        def evaluate(self, t):
+            tt = np.atleast_1d(np.asarray(t, dtype=float))
+            x = np.tile(np.asarray(WORKSPACE_CENTRE), (len(tt), 1))
+            x[tt >= 2.9, 0] = 5.0  # far beyond the outer reach
+            zero = np.zeros_like(x)
+            return (x[0], zero[0], zero[0]) if np.ndim(t) == 0 else (x, zero, zero)
+
+    assert isinstance(Escape(), TaskPath)
+    with pytest.raises(UnreachableTargetError, match="t = 3"):
+        JointReference(robot=scara, path=Escape(), check_dt=0.7)
+
+
+def test_tabulated_reference_checks_its_grid_and_its_reference(scara):
+    ref = JointReference(robot=scara, path=PAPER_CIRCLE, elbow="left")
+    with pytest.raises(sp.InvalidInputError, match=r"^duration: expected a whole number of steps dt = 0.001 s"):
+        sp.TabulatedReference(ref, 0.0105, 1e-3)
+    with pytest.raises(sp.InvalidInputError, match=r"^dt: expected a step giving at most 1e\+07 samples"):
+        sp.TabulatedReference(ref, 1e300, 1e-3)
+    with pytest.raises(sp.InvalidInputError, match=r"^reference: expected \(q_d, q̇_d, q̈_d\) of shapes"):
+        sp.TabulatedReference(lambda t: t, 0.01, 1e-3)
+    with pytest.raises(sp.InvalidInputError, match=r"^reference.v: expected \(q_d, q̇_d, q̈_d\).*string"):
+        sp.TabulatedReference(lambda t: (np.zeros((len(t), 4)), "v", np.zeros((len(t), 4))), 0.01, 1e-3)
+    with pytest.raises(NonFiniteError, match=r"^reference.a: expected finite entries"):
+        sp.TabulatedReference(lambda t: (np.zeros((len(t), 4)),) * 2 + (np.full((len(t), 4), np.nan),), 0.01, 1e-3)
+
+
+def test_hold_and_path_scalars_are_strict():
+    from scara_pin.control.references import hold
+
+    with pytest.raises(sp.InvalidInputError, match=r"^q: expected a configuration"):
+        hold("0.1")
+    with pytest.raises(NonFiniteError, match=r"^q: expected finite entries"):
+        hold([0.0, np.nan])
+    with pytest.raises(sp.InvalidInputError, match=r"^radius: expected a real number, got '0.02'"):
+        Circle(radius="0.02")
+    with pytest.raises(sp.InvalidInputError, match=r"^phase: expected a finite real number, got True"):
+        Circle(phase=True)
+    with pytest.raises(sp.InvalidInputError, match=r"^centre: expected an array of shape \(4,\).*complex"):
+        Circle(centre=(0.4 + 1j, 0.0, 0.07, 0.0))
+    with pytest.raises(sp.InvalidInputError, match=r"^dt: expected a step giving at most 1e\+07 samples"):
+        PAPER_CIRCLE.times(1e-12)

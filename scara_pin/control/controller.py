@@ -177,6 +177,26 @@ def real_scalar(
         raise error(name, value, expected, "beyond float64's range") from None
 
 
+def positive_real(name: str, value: object, *, allow_zero: bool = False) -> float:
+    """A finite real > 0 (≥ 0 with ``allow_zero``), or InvalidInputError naming ``name``.
+
+    The strict form of :func:`scara_pin._validation.positive_scalar`, with its messages: a
+    string (also ``"1e-3"``), a bool, a complex number or an array is not a real number here.
+
+    Args:
+        name: the argument name for the error message.
+        value: the candidate.
+        allow_zero: accept 0.
+
+    Raises:
+        InvalidInputError: ``value`` is not a real number, or out of range.
+    """
+    x = real_scalar(name, value, "a real number")
+    if not (math.isfinite(x) and (x >= 0 if allow_zero else x > 0)):
+        raise InvalidInputError(name, value, "a finite number " + ("≥ 0" if allow_zero else "> 0"))
+    return x
+
+
 def real_array(
     name: str, value: object, expected: str, *, error: type[InvalidInputError] = InvalidInputError
 ) -> np.ndarray:

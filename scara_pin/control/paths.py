@@ -35,8 +35,9 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, positive_scalar
+from .._validation import as_vector
 from ..exceptions import InvalidInputError, NonFiniteError, ShapeError
+from .controller import positive_real, real_array, real_scalar
 
 Pose = tuple[float, float, float, float]
 
@@ -58,12 +59,30 @@ _PAPER_START: Pose = (
 )
 
 
+#: Most samples a path or a reference is evaluated at in one call (1e7 float64 (N, 4) arrays
+#: take 320 MB each); beyond it the call is refused, naming the step.
+MAX_SAMPLES = 10_000_000
+
+
+def sample_count(name: str, dt: float, duration: float) -> int:
+    """round(duration / dt) + 1, or InvalidInputError naming ``name`` beyond :data:`MAX_SAMPLES`.
+
+    Args:
+        name: the step's argument name for the error message.
+        dt: the step, finite > 0 [s].
+        duration: the span, finite > 0 [s].
+    """
+    periods = duration / dt
+    if not periods < MAX_SAMPLES:
+        raise InvalidInputError(
+            name, dt, f"a step giving at most {MAX_SAMPLES:.0e} samples of {duration:g} s", f"{periods:.3g} samples"
+        )
+    return round(periods) + 1
+
+
 def _times(t: ArrayLike) -> tuple[np.ndarray, bool]:
     """Times as a finite (N,) array [s], and whether a scalar was given."""
-    try:
-        arr = np.asarray(t, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError("t", t, "a time [s] or an array of shape (N,)", str(exc)) from None
+    arr = real_array("t", t, "a time [s] or an array of shape (N,)")
     if arr.ndim > 1:
         raise ShapeError("t", t, "a time [s] or an array of shape (N,)", f"shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -73,12 +92,16 @@ def _times(t: ArrayLike) -> tuple[np.ndarray, bool]:
 
 def _pose(name: str, value: object) -> Pose:
     """``value`` as a finite pose (x, y, z, φ) of floats [m, m, m, rad], checked as ``name``."""
-    return tuple(float(x) for x in as_vector(name, value, 4))  # type: ignore[return-value]
+    real = real_array(name, value, "an array of shape (4,)")  # strings, complex, bools: named errors
+    return tuple(float(x) for x in as_vector(name, real, 4))  # type: ignore[return-value]
 
 
 def _finite(name: str, value: object) -> float:
-    """``value`` as a finite float, checked as ``name``."""
-    return float(as_array(name, value, ()))
+    """``value`` as a finite float, checked as ``name`` (strings, bools, complex refused)."""
+    x = real_scalar(name, value, "a finite real number")
+    if not math.isfinite(x):
+        raise NonFiniteError(name, value, "finite entries")
+    return x
 
 
 def _shape(x: np.ndarray, xd: np.ndarray, xdd: np.ndarray, single: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -112,9 +135,12 @@ class _PathMethods:
 
         Args:
             dt: the step [s], e.g. the paper's 1 ms controller period.
+
+        Raises:
+            InvalidInputError: ``dt`` not a finite real > 0, or more than :data:`MAX_SAMPLES` times.
         """
-        dt = positive_scalar("dt", dt)
-        return np.arange(round(self.duration / dt) + 1) * dt
+        dt = positive_real("dt", dt)
+        return np.arange(sample_count("dt", dt, self.duration)) * dt
 
     def sample(self, dt: float = 1e-3) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(t, x_d, ẋ_d, ẍ_d) on :meth:`times`, shapes (N,), (N, 4), (N, 4), (N, 4)."""
@@ -169,12 +195,12 @@ class Circle(_PathMethods):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "centre", _pose("centre", self.centre))
-        object.__setattr__(self, "radius", positive_scalar("radius", self.radius))
+        object.__setattr__(self, "radius", positive_real("radius", self.radius))
         omega = _finite("angular_velocity", self.angular_velocity)
         if omega == 0:
             raise InvalidInputError("angular_velocity", omega, "a finite angular velocity ≠ 0 [rad/s]")
         object.__setattr__(self, "angular_velocity", omega)
-        object.__setattr__(self, "duration", positive_scalar("duration", self.duration))
+        object.__setattr__(self, "duration", positive_real("duration", self.duration))
         object.__setattr__(self, "phase", _finite("phase", self.phase))
 
     @property
@@ -244,13 +270,13 @@ class Polyline(_PathMethods):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _pose("start", self.start))
-        object.__setattr__(self, "speed", positive_scalar("speed", self.speed))
+        object.__setattr__(self, "speed", positive_real("speed", self.speed))
         object.__setattr__(self, "heading", _finite("heading", self.heading))
         angle = _finite("angle", self.angle)
         if not abs(angle) < math.pi:
             raise InvalidInputError("angle", angle, "a change of direction with |angle| < π [rad]")
         object.__setattr__(self, "angle", angle)
-        duration = positive_scalar("duration", self.duration)
+        duration = positive_real("duration", self.duration)
         object.__setattr__(self, "duration", duration)
         tc = _finite("corner_time", self.corner_time)
         if not 0.0 < tc < duration:
@@ -314,7 +340,7 @@ class Hold(_PathMethods):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "pose", _pose("pose", self.pose))
-        object.__setattr__(self, "duration", positive_scalar("duration", self.duration))
+        object.__setattr__(self, "duration", positive_real("duration", self.duration))
 
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_d, ẋ_d, ẍ_d) at t [s] (scalar or (N,)); each (4,) or (N, 4)."""

@@ -20,13 +20,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, is_vector, positive_scalar
+from .._validation import as_array, as_vector, is_vector
 from ..exceptions import InvalidInputError
 from ..model.kinematics import Elbow, _elbow_sign, _task_jacobian_derivatives, _task_jacobians
 from ..model.robot import Robot
 from ..model.scara_ik import ScaraKinematics, _check_not_singular
-from .controller import ReferencePoint
-from .paths import TaskPath, _shape, _times
+from .controller import ReferencePoint, positive_real, real_array
+from .paths import TaskPath, _shape, _times, sample_count
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -74,9 +74,7 @@ class JointReference:
             raise InvalidInputError("path", self.path, "a path with evaluate(t) and duration (a TaskPath)")
         object.__setattr__(self, "_geometry", ScaraKinematics.from_robot(self.robot))
         if self.check_dt is not None:
-            dt = positive_scalar("check_dt", self.check_dt)
-            t = np.arange(round(positive_scalar("path.duration", self.path.duration) / dt) + 1) * dt
-            self.configuration(t)
+            self.configuration(_check_times(self.check_dt, self.path.duration))
 
     def configuration(self, t: ArrayLike) -> np.ndarray:
         """q_d(t) only, shape (4,) or (N, 4) [rad, rad, rad, m].
@@ -120,6 +118,22 @@ class JointReference:
         return _shape(q, qd, qdd, single)
 
 
+def _check_times(check_dt: object, duration: object) -> np.ndarray:
+    """0, check_dt, 2 check_dt, … ≤ duration, and duration itself: the samples checked on construction."""
+    duration = positive_real("path.duration", duration)
+    dt = positive_real("check_dt", check_dt)
+    if dt > duration:
+        raise InvalidInputError(
+            "check_dt", check_dt, f"a step ≤ the path's duration {duration:g} s", "it would check t = 0 only"
+        )
+    n = sample_count("check_dt", dt, duration)
+    t = np.arange(n) * dt
+    t = t[t <= duration * (1 + 1e-12)]
+    if t[-1] < duration * (1 - 1e-12):  # the end of the path is checked too
+        t = np.append(t, duration)
+    return t
+
+
 @dataclass(frozen=True, kw_only=True, eq=False)
 class JointSine:
     """A joint-space reference q_d(t) = centre + amplitude ∘ sin(ω t + phase).
@@ -144,7 +158,7 @@ class JointSine:
         object.__setattr__(self, "amplitude", as_array("amplitude", self.amplitude, (n,)))
         phase = np.zeros(n) if self.phase is None else as_array("phase", self.phase, (n,))
         object.__setattr__(self, "phase", phase)
-        object.__setattr__(self, "angular_velocity", positive_scalar("angular_velocity", self.angular_velocity))
+        object.__setattr__(self, "angular_velocity", positive_real("angular_velocity", self.angular_velocity))
 
     def __call__(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q_d, q̇_d, q̈_d) at t [s]: each (n,) for a scalar t, (N, n) for t of shape (N,)."""
@@ -182,7 +196,8 @@ def hold(q: ArrayLike) -> Callable[[float], ReferencePoint]:
     Returns:
         t [s] → the same :class:`~scara_pin.control.controller.ReferencePoint` (q, 0, 0).
     """
-    q = np.asarray(q, dtype=float).copy()
+    q = real_array("q", q, "a configuration, shape (nq,) [rad | m]")
+    q = as_array("q", q, (None,))
     zero = np.zeros_like(q)
     ref = ReferencePoint(q=q, v=zero, a=zero)
     return lambda t: ref
@@ -202,13 +217,27 @@ class TabulatedReference:
     """
 
     def __init__(self, reference: object, duration: float, dt: float) -> None:
-        self.dt = positive_scalar("dt", dt)
-        n = int(round(positive_scalar("duration", duration, allow_zero=True) / self.dt)) + 1
+        self.dt = positive_real("dt", dt)
+        duration = positive_real("duration", duration, allow_zero=True)
+        n = sample_count("dt", self.dt, duration) if duration > 0 else 1
+        if abs((n - 1) * self.dt - duration) > 1e-9 * duration:
+            raise InvalidInputError(
+                "duration", duration, f"a whole number of steps dt = {self.dt:g} s (within 1e-9 relative)"
+            )
         self.t = self.dt * np.arange(n)
-        q, v, a = reference_function(reference)(self.t)
-        self.q, self.v, self.a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
-        if not (len(self.q) == len(self.v) == len(self.a) == n):
-            raise InvalidInputError("reference", reference, f"arrays of {n} samples for {n} times")
+        out = reference_function(reference)(self.t)
+        expected = f"(q_d, q̇_d, q̈_d) of shapes (N, nq), (N, nv), (N, nv) for N = {n} times"
+        try:
+            q, v, a = out
+        except (TypeError, ValueError):
+            raise InvalidInputError("reference", reference, expected, f"it returned {type(out).__name__}") from None
+        self.q, self.v, self.a = (
+            np.atleast_2d(real_array(f"reference.{name}", x, expected)) for name, x in zip("qva", (q, v, a))
+        )
+        if not (self.q.shape[0] == self.v.shape[0] == self.a.shape[0] == n) or self.v.shape != self.a.shape:
+            raise InvalidInputError("reference", reference, expected, f"shapes {self.q.shape}, {self.v.shape}")
+        for name, x in zip("qva", (self.q, self.v, self.a)):
+            as_array(f"reference.{name}", x, (n, x.shape[1]))  # finite, 2-D
 
     def __call__(self, t: float) -> ReferencePoint:
         """The tabulated (q_d, q̇_d, q̈_d) at the grid time t = k·dt.
