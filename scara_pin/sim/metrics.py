@@ -4,12 +4,20 @@ All take a :class:`~scara_pin.sim.results.SimulationResult` (or its arrays) and 
 units. The Cartesian tracking error is e(t) = ‖x(t) − x_ref(t)‖ [m], the distance between the
 plant's tool and the reference's tool position (forward kinematics of q_d), at the
 controller's samples.
+
+Every argument is checked on entry: a result that is not a
+:class:`~scara_pin.sim.results.SimulationResult`, a window that is not a (start, stop) pair of
+finite times with start ≤ stop, a joint that is not an index, a time or a tolerance that is not
+a finite real raise :class:`~scara_pin.exceptions.InvalidInputError` naming the argument.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from ..control.controller import real_scalar
 from ..exceptions import InvalidInputError
 from .results import SimulationResult
 
@@ -17,6 +25,41 @@ from .results import SimulationResult
 TRANSIENT_WINDOW = (0.0, 0.25)  # Figs. 4, 7, 10, 12: 0–250 ms
 STATIONARY_WINDOW = (0.5, 3.0)  # Figs. 5, 8, 11, 13: 500–3000 ms
 CORNER_WINDOW = (1.4, 1.9)  # Figs. 6, 9: 1400–1900 ms
+
+
+def _result(result: object) -> SimulationResult:
+    if not isinstance(result, SimulationResult):
+        raise InvalidInputError("result", result, "a SimulationResult")
+    return result
+
+
+def _time(name: str, value: object) -> float:
+    x = real_scalar(name, value, "a finite time [s]")
+    if not math.isfinite(x):
+        raise InvalidInputError(name, value, "a finite time [s]")
+    return x
+
+
+def _pair(window: object) -> tuple[float, float]:
+    """``window`` as (start, stop), finite times with start ≤ stop [s]."""
+    expected = "a (start, stop) pair of finite times [s], start ≤ stop"
+    try:
+        start, stop = window  # type: ignore[misc]
+    except (TypeError, ValueError):
+        raise InvalidInputError("window", window, expected) from None
+    if isinstance(window, str | bytes | dict | set):
+        raise InvalidInputError("window", window, expected)
+    start, stop = real_scalar("window", start, expected), real_scalar("window", stop, expected)
+    if not (math.isfinite(start) and math.isfinite(stop) and start <= stop):
+        raise InvalidInputError("window", window, expected)
+    return start, stop
+
+
+def _tolerance(value: object) -> float:
+    x = real_scalar("tolerance", value, "a finite tolerance ≥ 0")
+    if not (math.isfinite(x) and x >= 0):
+        raise InvalidInputError("tolerance", value, "a finite tolerance ≥ 0")
+    return x
 
 
 def _window(t: np.ndarray, values: np.ndarray, start: float, stop: float, what: str) -> np.ndarray:
@@ -33,7 +76,7 @@ def transient_error(result: SimulationResult, window: tuple[float, float] = TRAN
 
     max_{t ∈ [0, 0.25 s]} ‖x(t) − x_ref(t)‖.
     """
-    return float(_window(result.t, result.task_error, *window, "transient error").max())
+    return float(_window(_result(result).t, result.task_error, *_pair(window), "transient error").max())
 
 
 def stationary_error(result: SimulationResult, window: tuple[float, float] = STATIONARY_WINDOW) -> float:
@@ -42,17 +85,17 @@ def stationary_error(result: SimulationResult, window: tuple[float, float] = STA
     max_{t ∈ [0.5 s, 3 s]} ‖x(t) − x_ref(t)‖: the level the paper's "stationary response"
     figures (500–3000 ms) show.
     """
-    return float(_window(result.t, result.task_error, *window, "stationary error").max())
+    return float(_window(_result(result).t, result.task_error, *_pair(window), "stationary error").max())
 
 
 def corner_error(result: SimulationResult, window: tuple[float, float] = CORNER_WINDOW) -> float:
     """Largest Cartesian error around the path's corner (default 1.4 s to 1.9 s) [m]."""
-    return float(_window(result.t, result.task_error, *window, "corner error").max())
+    return float(_window(_result(result).t, result.task_error, *_pair(window), "corner error").max())
 
 
 def _joint_index(result: SimulationResult, joint: int) -> int:
-    nv = result.joint_error.shape[1]
-    if not (isinstance(joint, int | np.integer) and 0 <= joint < nv):
+    nv = _result(result).joint_error.shape[1]
+    if isinstance(joint, bool | np.bool_) or not (isinstance(joint, int | np.integer) and 0 <= joint < nv):
         raise InvalidInputError("joint", joint, f"a joint index in [0, {nv})")
     return int(joint)
 
@@ -73,7 +116,8 @@ def peak_to_peak_joint_error(result: SimulationResult, joint: int, start: float,
     For the disturbance experiment, start = the disturbance time (0.3 s).
     """
     joint = _joint_index(result, joint)
-    e = _window(result.t, result.joint_error[:, joint], start, result.t[-1] if stop is None else stop, "peak-to-peak")
+    start, stop = _pair((start, result.t[-1] if stop is None else stop))
+    e = _window(result.t, result.joint_error[:, joint], start, stop, "peak-to-peak")
     return float(e.max() - e.min())
 
 
@@ -82,7 +126,7 @@ def settling_time(result: SimulationResult, tolerance: float, *, start: float = 
 
     Returns ``inf`` if the error is above the tolerance at the last sample.
     """
-    return _stays_below(result.t, result.task_error, tolerance, start)
+    return _stays_below(_result(result).t, result.task_error, _tolerance(tolerance), _time("start", start))
 
 
 def recovery_time(result: SimulationResult, joint: int, *, start: float, tolerance: float) -> float:
@@ -91,4 +135,5 @@ def recovery_time(result: SimulationResult, joint: int, *, start: float, toleran
     Returns ``inf`` if the error is above the tolerance at the last sample.
     """
     joint = _joint_index(result, joint)
-    return _stays_below(result.t, np.abs(result.joint_error[:, joint]), tolerance, start) - start
+    start = _time("start", start)
+    return _stays_below(result.t, np.abs(result.joint_error[:, joint]), _tolerance(tolerance), start) - start
