@@ -311,3 +311,11 @@ def test_odd_power_checks_its_arguments_and_its_range():
         odd_power([1.0], -1.0)
     with pytest.raises(sp.InvalidInputError, match=r"^x: expected values whose power 3 is finite in float64"):
         odd_power([1e200], 3.0)
+
+
+def test_a_band_too_narrow_for_float64_is_named(scara):
+    """Found by the fuzz: ε = 1e-300 overflowed ε^(p−2) in the band's polynomial (OverflowError)."""
+    with pytest.raises(GainError, match=r"^epsilon: expected a band half-width whose polynomial is finite"):
+        TerminalSlidingController(scara, rho=0.0, epsilon=1e-300)
+    with pytest.raises(GainError, match=r"^epsilon: expected a band half-width"):
+        terminal_power(np.zeros(2), PAPER_P, 1e-300)

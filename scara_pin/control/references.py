@@ -134,6 +134,11 @@ def _check_times(check_dt: object, duration: object) -> np.ndarray:
     return t
 
 
+def _real(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndarray:
+    """A new finite float64 array of ``shape`` (strings, bools, complex refused), naming ``name``."""
+    return as_array(name, real_array(name, value, f"a real array of shape {shape}"), shape)
+
+
 @dataclass(frozen=True, kw_only=True, eq=False)
 class JointSine:
     """A joint-space reference q_d(t) = centre + amplitude ∘ sin(ω t + phase).
@@ -152,11 +157,11 @@ class JointSine:
     phase: Any = None
 
     def __post_init__(self) -> None:
-        centre = as_array("centre", self.centre, (None,))
+        centre = _real("centre", self.centre, (None,))
         n = centre.shape[0]
         object.__setattr__(self, "centre", centre)
-        object.__setattr__(self, "amplitude", as_array("amplitude", self.amplitude, (n,)))
-        phase = np.zeros(n) if self.phase is None else as_array("phase", self.phase, (n,))
+        object.__setattr__(self, "amplitude", _real("amplitude", self.amplitude, (n,)))
+        phase = np.zeros(n) if self.phase is None else _real("phase", self.phase, (n,))
         object.__setattr__(self, "phase", phase)
         object.__setattr__(self, "angular_velocity", positive_real("angular_velocity", self.angular_velocity))
 
@@ -196,8 +201,7 @@ def hold(q: ArrayLike) -> Callable[[float], ReferencePoint]:
     Returns:
         t [s] → the same :class:`~scara_pin.control.controller.ReferencePoint` (q, 0, 0).
     """
-    q = real_array("q", q, "a configuration, shape (nq,) [rad | m]")
-    q = as_array("q", q, (None,))
+    q = as_array("q", real_array("q", q, "a configuration, shape (nq,) [rad | m]"), (None,))
     zero = np.zeros_like(q)
     ref = ReferencePoint(q=q, v=zero, a=zero)
     return lambda t: ref
@@ -282,7 +286,7 @@ def as_reference_point(value: object, nq: int, nv: int, t: float) -> ReferencePo
             raise InvalidInputError(
                 "reference", value, "a ReferencePoint or a (q_d, v_d, a_d) tuple from reference(t)"
             ) from None
-        ref = ReferencePoint(q=np.asarray(q, float), v=np.asarray(v, float), a=np.asarray(a, float))
+        ref = ReferencePoint(q=_floats(t, "q", q), v=_floats(t, "v", v), a=_floats(t, "a", a))
     if is_vector(ref.q, nq) and is_vector(ref.v, nv) and is_vector(ref.a, nv):
         return ref
     return ReferencePoint(
@@ -290,6 +294,13 @@ def as_reference_point(value: object, nq: int, nv: int, t: float) -> ReferencePo
         v=as_vector(f"reference({t:g}).v", ref.v, nv),
         a=as_vector(f"reference({t:g}).a", ref.a, nv),
     )
+
+
+def _floats(t: float, name: str, value: object) -> np.ndarray:
+    """A float64 ndarray as it is (the fast path), anything else through :func:`real_array`."""
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value
+    return real_array(f"reference({t:g}).{name}", value, "a real array")
 
 
 def reference_function(reference: object) -> Callable[[float], object]:

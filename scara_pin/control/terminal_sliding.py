@@ -108,8 +108,15 @@ def _phi(x: float, p: float, epsilon: float, band: tuple[float, float]) -> tuple
 
 def _band_coefficients(p: float, epsilon: float) -> tuple[float, float]:
     """(a, b) of the band polynomial φ(x) = a x + b x|x| for |x| < ε (module docstring)."""
+    if p == 1.0:  # the linear law: φ(x) = x everywhere, no band needed
+        return 1.0, 0.0
     if epsilon > 0:
-        return (2.0 - p) * epsilon ** (p - 1.0), (p - 1.0) * epsilon ** (p - 2.0)
+        try:
+            return (2.0 - p) * epsilon ** (p - 1.0), (p - 1.0) * epsilon ** (p - 2.0)
+        except OverflowError:  # ε^(p−2) beyond float64 for a tiny ε
+            raise GainError(
+                "epsilon", epsilon, f"a band half-width whose polynomial is finite in float64 for p = {p:g}"
+            ) from None
     return 0.0, 0.0
 
 

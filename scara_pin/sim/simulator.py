@@ -156,8 +156,8 @@ def simulate(
         raise InvalidInputError("torque_disturbance", torque_disturbance, "None or a callable t [s] → τ_d, (nv,)")
     ref_fn = reference_function(reference)
     ref0 = as_reference_point(ref_fn(0.0), nq, nv, 0.0)
-    q = ref0.q.copy() if q0 is None else as_vector("q0", q0, nq).copy()
-    v = ref0.v.copy() if v0 is None else as_vector("v0", v0, nv).copy()
+    q = ref0.q.copy() if q0 is None else as_vector("q0", real_array("q0", q0, f"a real array ({nq},)"), nq)
+    v = ref0.v.copy() if v0 is None else as_vector("v0", real_array("v0", v0, f"a real array ({nv},)"), nv)
     bound = _max_error(max_error, nv)
     limit = _torque_limit(plant, torque_limit)
     stops = None if joint_limits is JointLimits.IGNORE else position_limits(model)
@@ -379,7 +379,7 @@ def _torque_limit(plant: Robot, torque_limit: object) -> np.ndarray | None:
             "strings are not accepted: the URDF limits are TorqueLimit.MODEL",
         )
     else:
-        limit = as_vector("torque_limit", torque_limit, plant.nv).copy()
+        limit = as_vector("torque_limit", real_array("torque_limit", torque_limit, "(nv,) [N·m | N]"), plant.nv)
     if not np.all(limit > 0):
         raise InvalidInputError("torque_limit", limit, "positive limits [N·m | N]")
     return limit
