@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -78,3 +80,21 @@ def test_recovery_time():
     assert expected == pytest.approx(0.02 * np.log(800), abs=1e-3)
     assert metrics.recovery_time(res, 1, start=0.3, tolerance=1e-4) == 0.0
     assert metrics.recovery_time(res, 0, start=0.3, tolerance=1e-40) == np.inf
+
+
+def test_bad_metric_arguments_are_named(scara):
+    ref = sp.JointSine(centre=[0.2, 1.5, 1.5, 0.0], amplitude=[0.01] * 4)
+    run = sp.simulate(scara.copy(), sp.ComputedTorqueController(scara), ref, duration=0.05)
+    cases = [
+        (lambda: metrics.transient_error({"t": 0}), r"^result: expected a SimulationResult"),
+        (lambda: metrics.transient_error(run, 0.1), r"^window: expected a \(start, stop\) pair"),
+        (lambda: metrics.transient_error(run, (0.2, 0.1)), r"^window: expected .*start ≤ stop"),
+        (lambda: metrics.transient_error(run, ("0", 0.1)), r"^window: expected .*not a real number"),
+        (lambda: metrics.settling_time(run, math.nan), r"^tolerance: expected a finite tolerance ≥ 0"),
+        (lambda: metrics.settling_time(run, 1e-3, start=None), r"^start: expected a finite time"),
+        (lambda: metrics.recovery_time(run, True, start=0.0, tolerance=1e-3), r"^joint: expected a joint index"),
+        (lambda: metrics.peak_to_peak_joint_error(run, 0, np.inf), r"^window: expected"),
+    ]
+    for call, match in cases:
+        with pytest.raises(sp.InvalidInputError, match=match):
+            call()
