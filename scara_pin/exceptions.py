@@ -15,7 +15,9 @@ The tree says what went wrong::
     │   ├── GainError                        … a controller gain out of range
     │   ├── UnreachableTargetError           … a target outside the workspace
     │   ├── SingularityError                 … a target at a singularity
-    │   └── NotAScaraError                   … a robot without the SCARA's structure
+    │   ├── NotAScaraError                   … a robot without the SCARA's structure
+    │   └── MeshError                        … a visual mesh that does not load
+    │       └── UnsafeMeshError              … a mesh outside the robot's directories
     ├── URDFError (ValueError)               a URDF file is malformed
     │   ├── URDFLimitError                   … too large or too deep to load safely
     │   ├── URDFLoopError                    … its joints do not form one tree
@@ -24,8 +26,10 @@ The tree says what went wrong::
     │       └── URDFMasslessBodyError        … a moving body without mass
     ├── PhysicalConsistencyError (ValueError) inertial parameters no rigid body has
     │   └── URDFInertialError *
-    ├── SimulationDivergedError (RuntimeError)
-    └── ViewerError (RuntimeError)
+    ├── SimulationDivergedError (RuntimeError)  a run failed: when and which joint
+    │   └── JointLimitError                  … a joint left its position limit
+    ├── ViewerError (RuntimeError)           the meshcat server or viewer failed
+    └── MissingDependencyError (ImportError) an optional extra is not installed
 
     * one class with both parents; URDFError and PhysicalConsistencyError share a private
       base that carries source, element, fault and value.
@@ -349,4 +353,34 @@ class UnsafeMeshError(MeshError):
             mesh,
             f"visual meshes inside the URDF's directory or the robot's package directories ({', '.join(allowed)})",
             f"{mesh!r} in {urdf} resolves to {path}; pass allow_meshes_outside=True to read it anyway",
+        )
+
+
+class JointLimitError(SimulationDivergedError):
+    """A plant's joint left its position limit during :func:`~scara_pin.sim.simulator.simulate`.
+
+    Raised under the default policy :attr:`~scara_pin.sim.simulator.JointLimits.RAISE`; a
+    :class:`SimulationDivergedError`, so that code catching a failed run keeps catching it.
+
+    Attributes:
+        time: the end of the RK4 substep (or the tick of a kick) at which it was detected [s].
+        joint: index of the joint in q̇ (0-based).
+        name: the joint's name in the model.
+        value: the joint's position q_i [rad | m].
+        bound: the limit it crossed [rad | m].
+        side: ``"lower"`` or ``"upper"``.
+    """
+
+    def __init__(self, time: float, joint: int, name: str, value: float, bound: float, side: str) -> None:
+        self.time = time
+        self.joint = joint
+        self.name = name
+        self.value = value
+        self.bound = bound
+        self.side = side
+        self.reason = f"position {value:.9g} beyond the {side} limit {bound:.9g} [rad | m]"
+        ScaraPinError.__init__(
+            self,
+            f"joint {name!r} (index {joint}) left its {side} limit at t = {time:.6g} s: q = {value:.9g} beyond "
+            f"{bound:.9g} [rad | m] (simulate(joint_limits=JointLimits.HARD_STOP or JointLimits.IGNORE) to go on)",
         )
