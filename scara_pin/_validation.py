@@ -19,6 +19,10 @@ import numpy as np
 
 from .exceptions import InvalidInputError, NonFiniteError, NonFiniteResultError, ShapeError
 
+#: dtype kinds that convert to float64 without losing information: bool, signed and unsigned
+#: integers, floats, and objects (Python numbers; checked by the conversion).
+_REAL_KINDS = frozenset("biufO")
+
 
 def as_array(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndarray:
     """Convert ``value`` to a finite float array of the given shape, or raise.
@@ -29,16 +33,14 @@ def as_array(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndar
         shape: expected shape; ``None`` in a position accepts any length there.
 
     Raises:
+        InvalidInputError: not real numbers (complex, text, ragged, an integer beyond float64).
         ShapeError: the shape differs from ``shape``.
         NonFiniteError: an entry is NaN or infinite.
     """
     if type(value) is np.ndarray and value.dtype == _FLOAT and _shape_matches(value.shape, shape):
         if math.isfinite(_sum(value)):
             return value
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(name, value, f"a real array of shape {_fmt(shape)}", str(exc)) from None
+    arr = real_array(name, value, f"a real array of shape {_fmt(shape)}")
     if not _shape_matches(arr.shape, shape):
         raise ShapeError(name, value, f"an array of shape {_fmt(shape)}", f"shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -47,6 +49,31 @@ def as_array(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndar
             name, value, "finite entries", f"first non-finite entry at index {tuple(int(i) for i in bad)}"
         )
     return arr
+
+
+def real_array(name: str, value: object, expected: str) -> np.ndarray:
+    """``value`` as a float64 array of any shape, refusing what is not real numbers.
+
+    :func:`numpy.asarray` with ``dtype=float`` would drop a complex value's imaginary part (with
+    a warning), parse strings, and raise a bare OverflowError on an integer beyond float64;
+    here each is an :class:`InvalidInputError` naming the argument.
+
+    Args:
+        name: argument name, for the message.
+        value: anything :func:`numpy.asarray` accepts.
+        expected: what the caller expects, for the message (e.g. "a real array of shape (4,)").
+
+    Raises:
+        InvalidInputError: complex or text entries, a ragged or object array, an integer beyond
+            float64.
+    """
+    try:
+        raw = np.asarray(value)
+        if raw.dtype.kind not in _REAL_KINDS:  # complex (numpy would drop the imaginary part), text, …
+            raise InvalidInputError(name, value, expected, f"entries of dtype {raw.dtype}")
+        return raw.astype(float, copy=False)
+    except (TypeError, ValueError, OverflowError) as exc:  # ragged, objects, integers beyond float64
+        raise InvalidInputError(name, value, expected, str(exc)) from None
 
 
 def as_vector(name: str, value: object, size: int) -> np.ndarray:
@@ -141,10 +168,16 @@ def _shape_matches(actual: tuple[int, ...], shape: tuple[int | None, ...]) -> bo
 
 
 def positive_scalar(name: str, value: object, *, allow_zero: bool = False) -> float:
-    """A finite real > 0 (or ≥ 0 with ``allow_zero``), or raise :class:`InvalidInputError`."""
+    """A finite real > 0 (or ≥ 0 with ``allow_zero``), or raise :class:`InvalidInputError`.
+
+    A real number is an int, a float or a numpy real scalar; a bool, a string ("1e-3") or an
+    array is refused, not converted.
+    """
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise InvalidInputError(name, value, "a real number")
     try:
         x = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InvalidInputError(name, value, "a real number") from None
     ok = np.isfinite(x) and (x >= 0 if allow_zero else x > 0)
     if not ok:

@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
+from hypothesis.control import currently_in_test_context
 from hypothesis.extra import numpy as hnp
 
 import scara_pin as sp
@@ -77,9 +78,9 @@ ODD = st.one_of(
 )
 
 # The model's functions (scara_pin.model, another part of issue 13) are fuzzed without the three
-# kinds of input they do not handle yet, each an explicit strict xfail at the end of this file:
-# finite magnitudes beyond 1e6 (non-finite outputs, overflow warnings), complex arrays (numpy's
-# ComplexWarning in _validation.as_array) and integers beyond float64 (OverflowError there).
+# kinds of input that are tested one by one at the end of this file (they were strict xfails
+# until the model hardening landed): finite magnitudes beyond 1e6 (non-finite outputs, overflow
+# warnings), complex arrays and integers beyond float64.
 MODEL_FLOATS = st.one_of(
     st.sampled_from([math.nan, math.inf, -math.inf, 1e-300, -1e-300, 5e-324, 0.0, -0.0, -1.0, 1e6]),
     st.floats(-10.0, 10.0),
@@ -180,11 +181,17 @@ def finite_or_named(fn: Callable, *args: object, **kwargs: object) -> object:
     try:
         out = fn(*args, **kwargs)
     except ScaraPinError as exc:
-        event(f"{getattr(fn, '__name__', fn)}: {type(exc).__name__}")  # --hypothesis-show-statistics
+        _event(f"{getattr(fn, '__name__', fn)}: {type(exc).__name__}")  # --hypothesis-show-statistics
         return None
     assert_finite(out)
-    event(f"{getattr(fn, '__name__', fn)}: returned")
+    _event(f"{getattr(fn, '__name__', fn)}: returned")
     return out
+
+
+def _event(text: str) -> None:
+    """Hypothesis's ``event`` inside a @given test; nothing in a plain parametrized test."""
+    if currently_in_test_context():
+        event(text)
 
 
 @pytest.fixture(scope="module")
@@ -458,7 +465,7 @@ def test_simulate_with_disturbances(robot, q_std, v_std, seed, time, joint, delt
 @given(
     fractions=st.dictionaries(
         st.sampled_from([*sp.model.TABLE1, "nope"]),
-        st.one_of(st.floats(-0.5, 0.5), MODEL_FLOATS),  # perturb (scara_pin.model): see the xfails below
+        st.one_of(st.floats(-0.5, 0.5), MODEL_FLOATS),  # perturb (scara_pin.model): see the cases below
         max_size=3,
     ),
     count=st.one_of(st.integers(-1, 2), scalar_like()),
@@ -564,13 +571,12 @@ def test_inverse_kinematics(robot, pose, elbow):
 
 # ---------------------------------------------------------------------------------------------
 # What the fuzz found in scara_pin.model and scara_pin._validation (other parts of issue 13):
-# strict xfails, to be removed when the model hardening lands
+# each case a test of its own (strict xfails until the model hardening landed)
 # ---------------------------------------------------------------------------------------------
 
 _HUGE_Q = np.full(4, 1e300)
 
 
-@pytest.mark.xfail(strict=True, reason=MODEL_REASON, raises=AssertionError)
 @pytest.mark.parametrize("name", ["coriolis_matrix", "forward_dynamics", "kinetic_energy", "mass_matrix"])
 def test_model_finite_huge_configuration_gives_finite_output_or_a_named_error(robot, name):
     """q = 1e300 (finite): non-finite outputs with no error (issue 13, item 11: near 1e154)."""
@@ -578,18 +584,12 @@ def test_model_finite_huge_configuration_gives_finite_output_or_a_named_error(ro
     finite_or_named(fn, robot, _HUGE_Q, *[np.zeros(4)] * (len(args) - 1))
 
 
-@pytest.mark.xfail(strict=True, reason=MODEL_REASON, raises=RuntimeWarning)
 @pytest.mark.parametrize("size", [1e154, 1e300])
 def test_model_inverse_kinematics_of_a_huge_pose(robot, size):
     """A pose of 1e154 m: numpy's overflow warning inside the IK, not a named error."""
     finite_or_named(sp.inverse_kinematics, robot, np.full(4, size))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=MODEL_REASON + " (_validation.as_array: numpy's ComplexWarning drops the imaginary part)",
-    raises=np.exceptions.ComplexWarning,
-)
 @pytest.mark.parametrize("name", sorted(MODEL_CALLS))
 def test_model_complex_arrays_are_a_named_error(robot, name):
     fn, args = MODEL_CALLS[name]
@@ -597,11 +597,6 @@ def test_model_complex_arrays_are_a_named_error(robot, name):
     finite_or_named(fn, *values) if fn is sr.regressor else finite_or_named(fn, robot, *values)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=MODEL_REASON + " (_validation.as_array: an integer beyond float64 raises OverflowError)",
-    raises=OverflowError,
-)
 @pytest.mark.parametrize("name", sorted(MODEL_CALLS))
 def test_model_integers_beyond_float64_are_a_named_error(robot, name):
     fn, args = MODEL_CALLS[name]
@@ -609,7 +604,6 @@ def test_model_integers_beyond_float64_are_a_named_error(robot, name):
     finite_or_named(fn, *values) if fn is sr.regressor else finite_or_named(fn, robot, *values)
 
 
-@pytest.mark.xfail(strict=True, reason=MODEL_REASON + " (parameters.perturb)", raises=(TypeError, OverflowError))
 @pytest.mark.parametrize(
     "fractions",
     [{"ZZ1R": None}, {"ZZ1R": "0.1"}, {"MY2R": 1e200}, {"MX3R": 1e300}],

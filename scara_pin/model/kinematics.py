@@ -49,7 +49,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, finite_result
+from .._validation import as_array, finite_result, real_array
 from ..exceptions import InvalidInputError, ShapeError
 from .robot import Robot
 
@@ -80,10 +80,7 @@ def _elbow_sign(elbow: object) -> int:
 
 def _rows(name: str, value: ArrayLike, size: int) -> tuple[np.ndarray, bool]:
     """``value`` as a finite (N, size) array, and whether it was a single (size,) vector."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(name, value, f"a real array of shape ({size},) or (N, {size})", str(exc)) from None
+    arr = real_array(name, value, f"a real array of shape ({size},) or (N, {size})")
     if arr.ndim == 1 and arr.shape[0] == size:
         return as_array(name, arr, (size,))[None, :], True
     if arr.ndim == 2 and arr.shape[1] == size:
