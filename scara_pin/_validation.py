@@ -19,10 +19,6 @@ import numpy as np
 
 from .exceptions import InvalidInputError, NonFiniteError, NonFiniteResultError, ShapeError
 
-#: dtype kinds that convert to float64 without losing information: bool, signed and unsigned
-#: integers, floats, and objects (Python numbers; checked by the conversion).
-_REAL_KINDS = frozenset("biufO")
-
 
 def as_array(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndarray:
     """Convert ``value`` to a finite float array of the given shape, or raise.
@@ -40,7 +36,7 @@ def as_array(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndar
     if type(value) is np.ndarray and value.dtype == _FLOAT and _shape_matches(value.shape, shape):
         if math.isfinite(_sum(value)):
             return value
-    arr = real_array(name, value, f"a real array of shape {_fmt(shape)}")
+    arr = real_array(name, value, f"a real array of shape {_fmt(shape)}", copy=False)
     if not _shape_matches(arr.shape, shape):
         raise ShapeError(name, value, f"an array of shape {_fmt(shape)}", f"shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -49,31 +45,6 @@ def as_array(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndar
             name, value, "finite entries", f"first non-finite entry at index {tuple(int(i) for i in bad)}"
         )
     return arr
-
-
-def real_array(name: str, value: object, expected: str) -> np.ndarray:
-    """``value`` as a float64 array of any shape, refusing what is not real numbers.
-
-    :func:`numpy.asarray` with ``dtype=float`` would drop a complex value's imaginary part (with
-    a warning), parse strings, and raise a bare OverflowError on an integer beyond float64;
-    here each is an :class:`InvalidInputError` naming the argument.
-
-    Args:
-        name: argument name, for the message.
-        value: anything :func:`numpy.asarray` accepts.
-        expected: what the caller expects, for the message (e.g. "a real array of shape (4,)").
-
-    Raises:
-        InvalidInputError: complex or text entries, a ragged or object array, an integer beyond
-            float64.
-    """
-    try:
-        raw = np.asarray(value)
-        if raw.dtype.kind not in _REAL_KINDS:  # complex (numpy would drop the imaginary part), text, …
-            raise InvalidInputError(name, value, expected, f"entries of dtype {raw.dtype}")
-        return raw.astype(float, copy=False)
-    except (TypeError, ValueError, OverflowError) as exc:  # ragged, objects, integers beyond float64
-        raise InvalidInputError(name, value, expected, str(exc)) from None
 
 
 def as_vector(name: str, value: object, size: int) -> np.ndarray:
@@ -167,24 +138,6 @@ def _shape_matches(actual: tuple[int, ...], shape: tuple[int | None, ...]) -> bo
     return len(actual) == len(shape) and all(s is None or s == n for s, n in zip(shape, actual))
 
 
-def positive_scalar(name: str, value: object, *, allow_zero: bool = False) -> float:
-    """A finite real > 0 (or ≥ 0 with ``allow_zero``), or raise :class:`InvalidInputError`.
-
-    A real number is an int, a float or a numpy real scalar; a bool, a string ("1e-3") or an
-    array is refused, not converted.
-    """
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
-        raise InvalidInputError(name, value, "a real number")
-    try:
-        x = float(value)
-    except (TypeError, ValueError, OverflowError):
-        raise InvalidInputError(name, value, "a real number") from None
-    ok = np.isfinite(x) and (x >= 0 if allow_zero else x > 0)
-    if not ok:
-        raise InvalidInputError(name, value, "a finite number " + ("≥ 0" if allow_zero else "> 0"))
-    return x
-
-
 def integer_at_least(name: str, value: object, low: int, detail: str = "") -> int:
     """An integer ≥ ``low`` (not a bool, not a float), or raise :class:`InvalidInputError`."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
@@ -201,3 +154,97 @@ def real_in(name: str, value: object, lo: float, hi: float, detail: str = "") ->
 
 def _fmt(shape: tuple[int | None, ...]) -> str:
     return "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+
+
+def real_scalar(
+    name: str, value: object, expected: str, *, error: type[InvalidInputError] = InvalidInputError
+) -> float:
+    """``value`` as a float if it is one real number, else ``error`` naming ``name``.
+
+    Python and numpy integers and floats, and 0-d real numpy arrays, are real numbers here;
+    bools, strings (also ``"9/11"`` or ``"0.5"``), complex numbers and arrays with more than
+    one entry are not. The value may be non-finite: the caller states the range.
+
+    Args:
+        name: the argument name for the error message.
+        value: the candidate.
+        expected: what was expected, in words, for the error message.
+        error: the :class:`~scara_pin.exceptions.InvalidInputError` subclass to raise.
+
+    Raises:
+        InvalidInputError: ``value`` is not a real number (as ``error``).
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise error(name, value, expected, f"not a real number ({type(value).__name__})")
+    try:
+        return float(value)
+    except OverflowError:  # an integer beyond float64's range
+        raise error(name, value, expected, "beyond float64's range") from None
+
+
+def positive_scalar(name: str, value: object, *, allow_zero: bool = False) -> float:
+    """A finite real > 0 (≥ 0 with ``allow_zero``), or InvalidInputError naming ``name``.
+
+    A string (also ``"1e-3"``), a bool, a complex number or an array is not a real number here
+    (:func:`real_scalar`).
+
+    Args:
+        name: the argument name for the error message.
+        value: the candidate.
+        allow_zero: accept 0.
+
+    Raises:
+        InvalidInputError: ``value`` is not a real number, or out of range.
+    """
+    x = real_scalar(name, value, "a real number")
+    if not (math.isfinite(x) and (x >= 0 if allow_zero else x > 0)):
+        raise InvalidInputError(name, value, "a finite number " + ("≥ 0" if allow_zero else "> 0"))
+    return x
+
+
+def real_array(
+    name: str,
+    value: object,
+    expected: str,
+    *,
+    error: type[InvalidInputError] = InvalidInputError,
+    copy: bool = True,
+) -> np.ndarray:
+    """A new float64 array of the real numbers in ``value`` (any shape), else ``error``.
+
+    Accepts nested lists and tuples, and numpy arrays, of integers and floats; refuses
+    strings, bools, complex numbers, other objects and ragged nesting, naming ``name``. The
+    result is a copy unless ``copy=False`` (a gain kept from it never aliases the caller's array); entries
+    may be non-finite (the caller checks).
+
+    Args:
+        name: the argument name for the error message.
+        value: the candidate.
+        expected: what was expected, in words, for the error message.
+        error: the :class:`~scara_pin.exceptions.InvalidInputError` subclass to raise.
+        copy: always return a new array (the default); False returns a float64 ``value``
+            itself, as :func:`numpy.asarray` does.
+
+    Raises:
+        InvalidInputError: ``value`` holds something other than real numbers (as ``error``).
+    """
+    if isinstance(value, str | bytes):
+        raise error(name, value, expected, "a string is not a number here")
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nesting, objects numpy cannot arrange
+        raise error(name, value, expected, str(exc)) from None
+    kind = raw.dtype.kind
+    if kind == "O":
+        flat = raw.ravel().tolist()
+        if not all(isinstance(x, numbers.Real) and not isinstance(x, bool | np.bool_) for x in flat):
+            raise error(name, value, expected, "entries that are not real numbers")
+        try:
+            return np.array(flat, dtype=float).reshape(raw.shape)
+        except OverflowError:  # integers beyond float64's range
+            raise error(name, value, expected, "entries beyond float64's range") from None
+    if kind not in "iuf":
+        raise error(name, value, expected, f"entries of dtype {raw.dtype} are not real numbers")
+    return raw.astype(float, copy=copy)

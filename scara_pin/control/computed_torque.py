@@ -21,10 +21,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from .._validation import real_scalar
 from ..exceptions import InvalidInputError
 from ..model.dynamics import rnea
 from ..model.robot import Robot
-from .controller import ReferencePoint, diagonal_gain, nominal_robot, real_scalar
+from .controller import ReferencePoint, diagonal_gain, nominal_robot
 
 #: Table 2 of the paper: the proportional gain K_p per joint [1/s²].
 PAPER_KP = (125000.0, 140000.0, 150000.0, 120000.0)

@@ -21,14 +21,13 @@ validated once, in the constructor. To call ``compute`` on untrusted values, pas
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector
+from .._validation import as_array, as_vector, real_array, real_scalar
 from ..exceptions import GainError, InvalidInputError, NonFiniteError
 from ..model.robot import Robot
 
@@ -147,93 +146,6 @@ def odd_power(x: ArrayLike, p: float) -> np.ndarray:
     if not np.all(np.isfinite(out)):
         raise NonFiniteError("x", x, f"values whose power {p:g} is finite in float64", "the power overflows")
     return out
-
-
-def real_scalar(
-    name: str, value: object, expected: str, *, error: type[InvalidInputError] = InvalidInputError
-) -> float:
-    """``value`` as a float if it is one real number, else ``error`` naming ``name``.
-
-    Python and numpy integers and floats, and 0-d real numpy arrays, are real numbers here;
-    bools, strings (also ``"9/11"`` or ``"0.5"``), complex numbers and arrays with more than
-    one entry are not. The value may be non-finite: the caller states the range.
-
-    Args:
-        name: the argument name for the error message.
-        value: the candidate.
-        expected: what was expected, in words, for the error message.
-        error: the :class:`~scara_pin.exceptions.InvalidInputError` subclass to raise.
-
-    Raises:
-        InvalidInputError: ``value`` is not a real number (as ``error``).
-    """
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value[()]
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
-        raise error(name, value, expected, f"not a real number ({type(value).__name__})")
-    try:
-        return float(value)
-    except OverflowError:  # an integer beyond float64's range
-        raise error(name, value, expected, "beyond float64's range") from None
-
-
-def positive_real(name: str, value: object, *, allow_zero: bool = False) -> float:
-    """A finite real > 0 (≥ 0 with ``allow_zero``), or InvalidInputError naming ``name``.
-
-    The strict form of :func:`scara_pin._validation.positive_scalar`, with its messages: a
-    string (also ``"1e-3"``), a bool, a complex number or an array is not a real number here.
-
-    Args:
-        name: the argument name for the error message.
-        value: the candidate.
-        allow_zero: accept 0.
-
-    Raises:
-        InvalidInputError: ``value`` is not a real number, or out of range.
-    """
-    x = real_scalar(name, value, "a real number")
-    if not (math.isfinite(x) and (x >= 0 if allow_zero else x > 0)):
-        raise InvalidInputError(name, value, "a finite number " + ("≥ 0" if allow_zero else "> 0"))
-    return x
-
-
-def real_array(
-    name: str, value: object, expected: str, *, error: type[InvalidInputError] = InvalidInputError
-) -> np.ndarray:
-    """A new float64 array of the real numbers in ``value`` (any shape), else ``error``.
-
-    Accepts nested lists and tuples, and numpy arrays, of integers and floats; refuses
-    strings, bools, complex numbers, other objects and ragged nesting, naming ``name``. The
-    result is always a copy (a gain kept from it never aliases the caller's array); entries
-    may be non-finite (the caller checks).
-
-    Args:
-        name: the argument name for the error message.
-        value: the candidate.
-        expected: what was expected, in words, for the error message.
-        error: the :class:`~scara_pin.exceptions.InvalidInputError` subclass to raise.
-
-    Raises:
-        InvalidInputError: ``value`` holds something other than real numbers (as ``error``).
-    """
-    if isinstance(value, str | bytes):
-        raise error(name, value, expected, "a string is not a number here")
-    try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError) as exc:  # ragged nesting, objects numpy cannot arrange
-        raise error(name, value, expected, str(exc)) from None
-    kind = raw.dtype.kind
-    if kind == "O":
-        flat = raw.ravel().tolist()
-        if not all(isinstance(x, numbers.Real) and not isinstance(x, bool | np.bool_) for x in flat):
-            raise error(name, value, expected, "entries that are not real numbers")
-        try:
-            return np.array(flat, dtype=float).reshape(raw.shape)
-        except OverflowError:  # integers beyond float64's range
-            raise error(name, value, expected, "entries beyond float64's range") from None
-    if kind not in "iuf":
-        raise error(name, value, expected, f"entries of dtype {raw.dtype} are not real numbers")
-    return np.array(raw, dtype=float, copy=True)
 
 
 def exponent(name: str, value: object, low: float, high: float, *, low_open: bool = True) -> float:

@@ -35,9 +35,8 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_vector
+from .._validation import as_vector, positive_scalar, real_array, real_scalar
 from ..exceptions import InvalidInputError, NonFiniteError, ShapeError
-from .controller import positive_real, real_array, real_scalar
 
 Pose = tuple[float, float, float, float]
 
@@ -139,7 +138,7 @@ class _PathMethods:
         Raises:
             InvalidInputError: ``dt`` not a finite real > 0, or more than :data:`MAX_SAMPLES` times.
         """
-        dt = positive_real("dt", dt)
+        dt = positive_scalar("dt", dt)
         return np.arange(sample_count("dt", dt, self.duration)) * dt
 
     def sample(self, dt: float = 1e-3) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -195,12 +194,12 @@ class Circle(_PathMethods):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "centre", _pose("centre", self.centre))
-        object.__setattr__(self, "radius", positive_real("radius", self.radius))
+        object.__setattr__(self, "radius", positive_scalar("radius", self.radius))
         omega = _finite("angular_velocity", self.angular_velocity)
         if omega == 0:
             raise InvalidInputError("angular_velocity", omega, "a finite angular velocity ≠ 0 [rad/s]")
         object.__setattr__(self, "angular_velocity", omega)
-        object.__setattr__(self, "duration", positive_real("duration", self.duration))
+        object.__setattr__(self, "duration", positive_scalar("duration", self.duration))
         object.__setattr__(self, "phase", _finite("phase", self.phase))
 
     @property
@@ -270,13 +269,13 @@ class Polyline(_PathMethods):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _pose("start", self.start))
-        object.__setattr__(self, "speed", positive_real("speed", self.speed))
+        object.__setattr__(self, "speed", positive_scalar("speed", self.speed))
         object.__setattr__(self, "heading", _finite("heading", self.heading))
         angle = _finite("angle", self.angle)
         if not abs(angle) < math.pi:
             raise InvalidInputError("angle", angle, "a change of direction with |angle| < π [rad]")
         object.__setattr__(self, "angle", angle)
-        duration = positive_real("duration", self.duration)
+        duration = positive_scalar("duration", self.duration)
         object.__setattr__(self, "duration", duration)
         tc = _finite("corner_time", self.corner_time)
         if not 0.0 < tc < duration:
@@ -340,7 +339,7 @@ class Hold(_PathMethods):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "pose", _pose("pose", self.pose))
-        object.__setattr__(self, "duration", positive_real("duration", self.duration))
+        object.__setattr__(self, "duration", positive_scalar("duration", self.duration))
 
     def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x_d, ẋ_d, ẍ_d) at t [s] (scalar or (N,)); each (4,) or (N, 4)."""

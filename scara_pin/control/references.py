@@ -20,12 +20,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, is_vector
+from .._validation import as_array, as_vector, is_vector, positive_scalar, real_array
 from ..exceptions import InvalidInputError
 from ..model.kinematics import Elbow, _elbow_sign, _task_jacobian_derivatives, _task_jacobians
 from ..model.robot import Robot
 from ..model.scara_ik import ScaraKinematics, _check_not_singular
-from .controller import ReferencePoint, positive_real, real_array
+from .controller import ReferencePoint
 from .paths import TaskPath, _shape, _times, sample_count
 
 
@@ -120,8 +120,8 @@ class JointReference:
 
 def _check_times(check_dt: object, duration: object) -> np.ndarray:
     """0, check_dt, 2 check_dt, … ≤ duration, and duration itself: the samples checked on construction."""
-    duration = positive_real("path.duration", duration)
-    dt = positive_real("check_dt", check_dt)
+    duration = positive_scalar("path.duration", duration)
+    dt = positive_scalar("check_dt", check_dt)
     if dt > duration:
         raise InvalidInputError(
             "check_dt", check_dt, f"a step ≤ the path's duration {duration:g} s", "it would check t = 0 only"
@@ -163,7 +163,7 @@ class JointSine:
         object.__setattr__(self, "amplitude", _real("amplitude", self.amplitude, (n,)))
         phase = np.zeros(n) if self.phase is None else _real("phase", self.phase, (n,))
         object.__setattr__(self, "phase", phase)
-        object.__setattr__(self, "angular_velocity", positive_real("angular_velocity", self.angular_velocity))
+        object.__setattr__(self, "angular_velocity", positive_scalar("angular_velocity", self.angular_velocity))
 
     def __call__(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q_d, q̇_d, q̈_d) at t [s]: each (n,) for a scalar t, (N, n) for t of shape (N,)."""
@@ -221,8 +221,8 @@ class TabulatedReference:
     """
 
     def __init__(self, reference: object, duration: float, dt: float) -> None:
-        self.dt = positive_real("dt", dt)
-        duration = positive_real("duration", duration, allow_zero=True)
+        self.dt = positive_scalar("dt", dt)
+        duration = positive_scalar("duration", duration, allow_zero=True)
         n = sample_count("dt", self.dt, duration) if duration > 0 else 1
         if abs((n - 1) * self.dt - duration) > 1e-9 * duration:
             raise InvalidInputError(

@@ -63,10 +63,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from .._validation import real_array
 from ..exceptions import GainError, NonFiniteError
 from ..model.dynamics import reference_torque
 from ..model.robot import Robot
-from .controller import ReferencePoint, diagonal_gain, exponent, nominal_robot, nonnegative, real_array
+from .controller import ReferencePoint, diagonal_gain, exponent, nominal_robot, nonnegative
 
 #: The paper's reaching gain K per joint (Section 4) [N·m/(rad/s)^r for joints 1–3, N/(m/s)^r for joint 4].
 PAPER_K = (100.0, 50.0, 20.0, 100.0)

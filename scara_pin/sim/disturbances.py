@@ -16,8 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import as_vector, is_vector
-from ..control.controller import real_array
+from .._validation import as_vector, is_vector, real_array
 from ..exceptions import InvalidInputError, ShapeError
 
 

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from ..control.controller import real_scalar
+from .._validation import real_scalar
 from ..exceptions import InvalidInputError
 from .results import SimulationResult
 

@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from ..control.controller import real_scalar
+from .._validation import real_scalar
 from ..exceptions import InvalidInputError, PhysicalConsistencyError
 from ..model.parameters import NOMINAL_BASE, TABLE1, fit_free_choices, scara_link_inertias
 from ..model.perturbations import Payload, perturb

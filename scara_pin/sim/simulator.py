@@ -48,8 +48,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, is_finite_vector
-from ..control.controller import Controller, ReferencePoint, real_array, real_scalar
+from .._validation import as_array, as_vector, is_finite_vector, real_array, real_scalar
+from ..control.controller import Controller, ReferencePoint
 from ..control.references import TabulatedReference, as_reference_point, reference_function
 from ..exceptions import InvalidInputError, ShapeError, SimulationDivergedError
 from ..model.dynamics import aba

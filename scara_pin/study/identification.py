@@ -19,7 +19,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..control.controller import real_array, real_scalar
+from .._validation import real_array, real_scalar
 from ..exceptions import InvalidInputError
 from ..model import scara_regressor as sr
 from ..model.reduction import identify
