@@ -51,3 +51,16 @@ def jacobian_fd(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, h: float =
         e[i] = h
         cols.append((np.asarray(f(x + e)) - np.asarray(f(x - e))) / (2 * h))
     return np.stack(cols, axis=-1)
+
+
+class ZeroTorque:
+    """A controller that commands no torque (free motion, falls, limit tests)."""
+
+    name = "zero"
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+    def compute(self, t, q, v, reference) -> np.ndarray:
+        """τ = 0, shape (nv,) [N·m | N]."""
+        return np.zeros(len(v))

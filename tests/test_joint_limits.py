@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from numerics import ZeroTorque
 
 import scara_pin as sp
 from scara_pin.control.computed_torque import ComputedTorqueController
@@ -24,16 +25,6 @@ from scara_pin.sim.simulator import DEFAULT_SUBSTEPS, simulate
 
 Q_MID = np.array([0.2, 1.5, 1.5, 0.0])
 LOWER4 = -0.1  # urdf/scara.urdf, joint4 [m]
-
-
-class ZeroTorque:
-    name = "zero"
-
-    def reset(self):
-        pass
-
-    def compute(self, t, q, v, reference):
-        return np.zeros(len(v))
 
 
 def _fall_acceleration(scara) -> float:

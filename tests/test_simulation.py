@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from numerics import ZeroTorque
 
 import scara_pin as sp
 from scara_pin.control.computed_torque import ComputedTorqueController
@@ -26,16 +27,6 @@ def sine_reference(t, amp=0.05, w=2.0, centre=Q_MID):
     """A smooth joint reference around ``centre`` (analytic q_d, q̇_d, q̈_d)."""
     shape = amp * np.array([1.0, -1.0, 1.0, 0.2])
     return JointSine(centre=centre, amplitude=shape, angular_velocity=w, phase=[0.0, 0.5, 1.0, 1.5])(t)
-
-
-class ZeroTorque:
-    name = "zero"
-
-    def reset(self):
-        pass
-
-    def compute(self, t, q, v, reference):
-        return np.zeros(len(v))
 
 
 class NaNAfter:
