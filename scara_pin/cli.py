@@ -192,9 +192,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
         deadline = None if args.seconds is None else time.monotonic() + args.seconds
         while deadline is None or time.monotonic() < deadline:
             time.sleep(0.2 if deadline is None else min(0.2, max(0.0, deadline - time.monotonic())))
-    except KeyboardInterrupt:
-        print("stopped")
-    finally:
+    finally:  # Ctrl-C: the server stops here, then main() says "interrupted" and exits 130
         viewer.close()
         if main_thread:
             signal.signal(signal.SIGTERM, previous)

@@ -267,6 +267,43 @@ def _start_view(*args: str) -> tuple[subprocess.Popen, int, int]:
     return view, server, port_of(url)
 
 
+def test_ctrl_c_stops_the_viewer_and_exits_130_with_one_line():
+    view, server = None, None
+    try:
+        view = subprocess.Popen(
+            [
+                sys.executable,
+                "-c",
+                "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+                "from scara_pin.cli import main; sys.exit(main(sys.argv[1:]))",
+                "view",
+                "--seconds",
+                "60",
+                "--duration",
+                "1",
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for line in view.stdout:  # bounded: it serves 60 s at most
+            if line.startswith("serving"):
+                break
+        (server,) = children(view.pid)
+        view.send_signal(signal.SIGINT)
+        assert view.wait(timeout=WAIT) == 130
+        assert view.stderr.read() == "scara-pin: interrupted\n"
+        assert wait_until(lambda: not alive(server)), "the server outlived the interrupted viewer"
+    finally:
+        if view is not None:
+            view.kill()
+            view.wait(timeout=WAIT)
+            view.stdout.close()
+            view.stderr.close()
+        if server is not None:
+            kill(server)
+
+
 def test_server_dies_when_scara_pin_view_is_killed():
     view, server = None, None
     try:
