@@ -307,18 +307,29 @@ class TerminalSlidingController:
             v: measured velocity q̇, shape (nv,) [rad/s | m/s].
             reference: the desired q_d, q̇_d, q̈_d at ``t``.
         """
+        return self._torque(q, v, reference, self.theta0)[0]
+
+    def _torque(
+        self, q: np.ndarray, v: np.ndarray, reference: ReferencePoint, theta: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """(τ, Y) of :meth:`compute` with the model parameters ``theta`` in place of θ0.
+
+        The law's one implementation, shared with the adaptive controller
+        (:mod:`scara_pin.control.adaptive_sliding`), which passes its estimate θ̂ and needs Y
+        for its update. Y is None without a regressor (then ``theta`` is unused).
+        """
         s, v_r, a_r, reach, v_list = self._law(q, v, reference)
         self.sliding_variable = s = np.array(s)
         reach = np.array(reach) if self._k_full is None else self._k_full.dot(reach)  # K s^r
         if self.regressor is None:
+            y = None
             tau = reference_torque(self.robot.model, self.robot.data, q, v, np.array(v_r), np.array(a_r)) - reach
         else:
             if self._y_lists is not None:
                 y = self._y_lists(q.tolist(), v_list, v_r, a_r)
             else:
                 y = self.regressor(q, v, np.array(v_r), np.array(a_r))
-            # Y θ0 + w = Y (θ0 − ρ Yᵀs / ‖Yᵀs‖): one product with Y for both terms
-            theta = self.theta0
+            # Y θ + w = Y (θ − ρ Yᵀs / ‖Yᵀs‖): one product with Y for both terms
             if self.rho > 0:
                 yts = s.dot(y)  # Yᵀs
                 denom = max(math.sqrt(yts.dot(yts)), self.boundary_layer)
@@ -327,4 +338,4 @@ class TerminalSlidingController:
             tau = y.dot(theta) - reach
         if self._linear:
             tau = tau - self.k_linear.dot(s)
-        return tau
+        return tau, y
