@@ -4,6 +4,7 @@ Controllers see only their own nominal :class:`~scara_pin.model.Robot` and the m
 never the plant (:mod:`scara_pin.sim`).
 """
 
+from .adaptive_sliding import DEFAULT_ADAPTATION_RATE, AdaptiveTerminalSlidingController, scaled_gamma
 from .computed_torque import PAPER_KP, PAPER_KV, ComputedTorqueController
 from .controller import Controller, ReferencePoint, diagonal_gain, odd_power
 from .paths import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, Circle, Hold, Polyline, TaskPath
@@ -20,6 +21,7 @@ from .terminal_sliding import (
 )
 
 __all__ = [
+    "DEFAULT_ADAPTATION_RATE",
     "DEFAULT_EPSILON",
     "PAPER_CIRCLE",
     "PAPER_HOLD",
@@ -32,6 +34,7 @@ __all__ = [
     "PAPER_R",
     "PAPER_RHO",
     "WORKSPACE_CENTRE",
+    "AdaptiveTerminalSlidingController",
     "Circle",
     "ComputedTorqueController",
     "Controller",
@@ -47,5 +50,6 @@ __all__ = [
     "hold",
     "joint_reference",
     "odd_power",
+    "scaled_gamma",
     "terminal_power",
 ]
