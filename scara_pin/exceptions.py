@@ -28,6 +28,7 @@ The tree says what went wrong::
     │   └── URDFInertialError *
     ├── SimulationDivergedError (RuntimeError)  a run failed: when and which joint
     │   └── JointLimitError                  … a joint left its position limit
+    ├── ImplicitSolverError (RuntimeError)   the implicit sliding step did not converge
     ├── ViewerError (RuntimeError)           the meshcat server or viewer failed
     └── MissingDependencyError (ImportError) an optional extra is not installed
 
@@ -279,6 +280,28 @@ class SimulationDivergedError(ScaraPinError, RuntimeError):
         self.reason = reason
         where = f"joint {joint + 1} (index {joint})" if joint is not None else "state"
         super().__init__(f"simulation diverged at t = {time:.6g} s, {where}: {reason} (value {_short(value)})")
+
+
+class ImplicitSolverError(ScaraPinError, RuntimeError):
+    """The implicit terminal sliding step did not reach its tolerance in its iteration budget.
+
+    Raised by :func:`~scara_pin.control.implicit_sliding.implicit_sliding_step` (and so by
+    :class:`~scara_pin.control.implicit_sliding.ImplicitTerminalSlidingController`).
+
+    Attributes:
+        iterations: the Newton iterations spent.
+        residual: the last optimality residual ‖∇F(σ)‖∞ [N·m | N].
+        tolerance: the residual it had to reach [N·m | N].
+    """
+
+    def __init__(self, iterations: int, residual: float, tolerance: float) -> None:
+        self.iterations = iterations
+        self.residual = residual
+        self.tolerance = tolerance
+        super().__init__(
+            f"implicit sliding step: residual {residual:.3g} above the tolerance {tolerance:.3g} after "
+            f"{iterations} Newton iterations"
+        )
 
 
 class ViewerError(ScaraPinError, RuntimeError):

@@ -6,6 +6,8 @@ never the plant (:mod:`scara_pin.sim`).
 
 from .computed_torque import PAPER_KP, PAPER_KV, ComputedTorqueController
 from .controller import Controller, ReferencePoint, diagonal_gain, odd_power
+from .implicit_sliding import ImplicitTerminalSlidingController
+from .implicit_step import ImplicitStep, implicit_sliding_step
 from .paths import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, Circle, Hold, Polyline, TaskPath
 from .references import JointReference, JointSine, TabulatedReference, hold, joint_reference
 from .terminal_sliding import (
@@ -36,6 +38,8 @@ __all__ = [
     "ComputedTorqueController",
     "Controller",
     "Hold",
+    "ImplicitStep",
+    "ImplicitTerminalSlidingController",
     "JointReference",
     "JointSine",
     "Polyline",
@@ -45,6 +49,7 @@ __all__ = [
     "TerminalSlidingController",
     "diagonal_gain",
     "hold",
+    "implicit_sliding_step",
     "joint_reference",
     "odd_power",
     "terminal_power",

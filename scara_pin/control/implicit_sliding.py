@@ -1,0 +1,196 @@
+"""Implicit (backward-Euler) terminal sliding control: the paper's law without the sampled chattering.
+
+The explicit law of :mod:`~scara_pin.control.terminal_sliding` evaluates −K sig(s)^r and the
+robust term at the sampled s_k and holds them for the period T. With r < 1 the slope of
+sig(s)^r is infinite at s = 0, so s = 0 is unstable under that sampling at every T and the
+torque settles into a limit cycle (issue 11, "Between the ticks"). Here, after Acary &
+Brogliato (Syst. Control Lett. 59, 2010), Brogliato & Polyakov (IJRNC 31, 2021), Xiong et al.
+(arXiv:1905.00707) and Polyakov, Efimov & Brogliato (SIAM J. Control Optim., 2019), the law is
+evaluated at the *predicted next* sliding variable σ ≈ s_{k+1} instead.
+
+The prediction. On the nominal model, M̂ ṡ = τ − (M̂ q̈r + Ĉ q̇r + Ĝ) − Ĉ s (+ the model error).
+Over one tick, with the torque held, s_{k+1} ≈ s_k + T M̂⁻¹ (τ − Y θ0), so the torque
+
+    τ = Y θ0 + M̂ (σ − s_k) / T                                           (1)
+
+makes the predicted s_{k+1} equal σ. Backward Euler of the reaching law
+M̂ ṡ = −K sig(s)^r − K_l s − w(s) then asks for σ with
+
+    M̂ (σ − s_k) + T K sig(σ)^r + T K_l σ + T ρ Y u = 0,   u ∈ ∂‖Yᵀσ‖      (2)
+
+(u = Yᵀσ/‖Yᵀσ‖ if Yᵀσ ≠ 0, any ‖u‖ ≤ 1 otherwise: the set-valued robust term), Y = Y(q, q̇,
+q̇r, q̈r) frozen at the tick. The Ĉ s term is left out of the prediction: the Lyapunov argument
+does not need it (Ṁ − 2C is skew), and it vanishes with s.
+
+Why σ is unique. (2) is 0 ∈ ∂F(σ) for
+
+    F(σ) = ½ (σ − s_k)ᵀ M̂ (σ − s_k) + T Σ_i k_i |σ_i|^(r+1) / (r+1) + ½ T σᵀ K_l σ + T ρ ‖Yᵀσ‖,
+
+whose first term is strictly convex (M̂ symmetric positive definite), the second convex for
+a *diagonal* K > 0 (a sum of convex functions of one coordinate each), the last two convex.
+F is strictly convex and coercive, so it has exactly one minimiser. A full K is refused
+(:class:`~scara_pin.exceptions.GainError`): K sig(σ)^r is then no gradient and (2) can have
+several solutions. Substituting (2) into (1) gives τ = Y θ0 − K sig(σ)^r − K_l σ − ρ Y u: the
+paper's law evaluated at σ, bounded by construction.
+
+What is and is not implicit. The reaching term, the linear reaching term and the robust term
+are implicit. The surface's own power term (Λ q̃^p in q̇r, and q̈r) is **not**: s_k, q̇r, q̈r
+are the explicit law's, with the same ε band (:class:`TerminalSlidingController.references`).
+
+The solver: :mod:`~scara_pin.control.implicit_step` (Newton on F, to a relative optimality
+residual of 1e-12 by default, or :class:`~scara_pin.exceptions.ImplicitSolverError`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from .._validation import real_scalar
+from ..exceptions import GainError
+from ..model.dynamics import reference_torque
+from ..model.robot import Robot
+from .controller import ReferencePoint, nominal_robot, nonnegative
+from .implicit_step import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, ImplicitStep, diagonal_k, solve_unchecked
+from .terminal_sliding import (
+    DEFAULT_EPSILON,
+    PAPER_K,
+    PAPER_LAMBDA,
+    PAPER_P,
+    PAPER_R,
+    PAPER_RHO,
+    RegressorFn,
+    TerminalSlidingController,
+)
+
+
+class ImplicitTerminalSlidingController:
+    """Terminal sliding control with the implicit (backward-Euler) reaching and robust terms.
+
+    Same surface, gains and regressor conventions as
+    :class:`~scara_pin.control.terminal_sliding.TerminalSlidingController`; the torque is
+    Eq. (1) of the module docstring with σ from Eq. (2). ``name`` is ``"ITSM"``.
+
+    Args:
+        robot: the controller's nominal Robot (never the plant).
+        k: K, positive and **diagonal** [N·m/(rad/s)^r]; a full K raises GainError.
+        lam: Λ, diagonal positive definite [1/s · rad^(1−p)].
+        rho: ρ ≥ 0, the bound on ‖θ0 − θ‖ [units of θ].
+        p: exponent of the sliding surface, 1/2 < p ≤ 1 (explicit, as in TSM).
+        r: exponent of the reaching term, 0 < r ≤ 1 (implicit).
+        dt: the sampling period T > 0 the prediction uses [s]; the simulator's ``dt``.
+        regressor: Y(q, q̇, q̇r, q̈r) → (nv, m), as for TSM; needed when ρ > 0.
+        theta0: nominal base parameters θ0, shape (m,).
+        epsilon: the singularity band of q̈r [rad | m].
+        alpha: α ≥ 0 of the global fast surface (explicit) [1/s].
+        k_linear: K_l ≥ 0, the linear reaching term (implicit) [N·m·s/rad].
+        tolerance: relative tolerance of the step's optimality residual (module docstring).
+        max_iterations: Newton budget per tick.
+
+    Attributes:
+        robot: the nominal robot; ``sliding_variable``: the last s_k, (nv,);
+        ``predicted``: the last σ, (nv,); ``last_step``: the last :class:`ImplicitStep`.
+    """
+
+    name = "ITSM"
+
+    def __init__(
+        self,
+        robot: Robot,
+        k: ArrayLike = PAPER_K,
+        lam: ArrayLike = PAPER_LAMBDA,
+        rho: float = PAPER_RHO,
+        p: float = PAPER_P,
+        r: float = PAPER_R,
+        *,
+        dt: float = 1e-3,
+        regressor: RegressorFn | None = None,
+        theta0: ArrayLike | None = None,
+        epsilon: float = DEFAULT_EPSILON,
+        alpha: ArrayLike = 0.0,
+        k_linear: ArrayLike = 0.0,
+        tolerance: float = DEFAULT_TOLERANCE,
+        max_iterations: int = DEFAULT_MAX_ITERATIONS,
+    ) -> None:
+        n = nominal_robot(robot).nv
+        self.robot = robot
+        self.k_diag = diagonal_k(k, n)
+        # the surface (explicit) and every other gain check: TSM's, with ρ there 0
+        self._surface = TerminalSlidingController(
+            robot, k=self.k_diag, lam=lam, rho=0.0, p=p, r=r, epsilon=epsilon, alpha=alpha, k_linear=k_linear
+        )
+        self.p, self.r = self._surface.p, self._surface.r
+        self.k, self.lam, self.alpha = self._surface.k, self._surface.lam, self._surface.alpha
+        self.k_linear = self._surface.k_linear
+        self.epsilon = self._surface.epsilon
+        self.rho = nonnegative("rho", rho)
+        self.dt = real_scalar("dt", dt, "a sampling period > 0 [s]", error=GainError)
+        if not (math.isfinite(self.dt) and self.dt > 0):
+            raise GainError("dt", dt, "a sampling period > 0 [s]")
+        self.tolerance = real_scalar("tolerance", tolerance, "a relative tolerance in (0, 1)", error=GainError)
+        if not 0 < self.tolerance < 1:
+            raise GainError("tolerance", tolerance, "a relative tolerance in (0, 1)")
+        if isinstance(max_iterations, bool) or not isinstance(max_iterations, int) or max_iterations < 1:
+            raise GainError("max_iterations", max_iterations, "an integer ≥ 1")
+        self.max_iterations = max_iterations
+        if (regressor is None) != (theta0 is None):
+            raise GainError("theta0", theta0, "given together with regressor (both or neither)")
+        if self.rho > 0 and regressor is None:
+            raise GainError("rho", rho, "0 when no regressor is given (the robust term needs Y)")
+        if regressor is not None:
+            # TSM's checks of the regressor and θ0 (shape, columns, finiteness)
+            TerminalSlidingController(robot, k=self.k_diag, lam=lam, rho=0.0, regressor=regressor, theta0=theta0)
+            self.theta0 = np.array(theta0, dtype=float)
+        else:
+            self.theta0 = None
+        self.regressor = regressor
+        self._y_lists = getattr(regressor, "unchecked", None)
+        self._kl = self.k_linear if np.any(self.k_linear) else None
+        self.sliding_variable = np.zeros(n)
+        self.predicted = np.zeros(n)
+        self.last_step: ImplicitStep | None = None
+
+    def reset(self) -> None:
+        """Forget the last sliding variable and step."""
+        self.sliding_variable = np.zeros(self.robot.nv)
+        self.predicted = np.zeros(self.robot.nv)
+        self.last_step = None
+
+    def compute(self, t: float, q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
+        """τ = Y θ0 + M̂ (σ − s_k)/T, shape (nv,) [N·m | N] (module docstring, Eqs. 1–2).
+
+        The hot path; the :class:`~scara_pin.control.controller.Controller` contract (finite
+        float64 arrays, not re-checked).
+
+        Args:
+            t: time [s] (unused).
+            q: measured configuration, shape (nq,) [rad | m].
+            v: measured velocity q̇, shape (nv,) [rad/s | m/s].
+            reference: the desired q_d, q̇_d, q̈_d at ``t``.
+
+        Raises:
+            ~scara_pin.exceptions.ImplicitSolverError: the step did not converge.
+        """
+        s, v_r, a_r = self._surface.references(q, v, reference)
+        model, data = self.robot.model, self.robot.data
+        m = pin.crba(model, data, q)
+        y = None
+        if self.regressor is None:
+            tau0 = reference_torque(model, data, q, v, v_r, a_r)
+        else:
+            if self._y_lists is not None:
+                y = np.asarray(self._y_lists(q.tolist(), v.tolist(), v_r.tolist(), a_r.tolist()))
+            else:
+                y = np.asarray(self.regressor(q, v, v_r, a_r))
+            tau0 = y.dot(self.theta0)
+        step = solve_unchecked(
+            m, s, self.dt, self.k_diag, self.r, self._kl, y if self.rho > 0 else None, self.rho,
+            self.tolerance, self.max_iterations,
+        )  # fmt: skip
+        self.sliding_variable = s
+        self.predicted = step.sigma
+        self.last_step = step
+        return tau0 + m.dot(step.sigma - s) / self.dt
