@@ -12,8 +12,8 @@ is its own, for a handful of joints:
 
 1. s_k = 0 gives σ = 0. With ρ > 0 the nonsmooth set is N = {σ : Yᵀσ = 0} (an SVD of Y).
    The minimiser σ_N of the smooth part f on N (σ_N = 0 when Y has full row rank; otherwise
-   damped Newton on N with the curvature of |σ_i|^(r+1) capped at |σ_i| ≥ 1e-12 ‖s_k‖∞) is
-   the answer iff −∇f(σ_N) lies in T ρ Y·{‖u‖ ≤ 1}, i.e. ‖Y⁺ ∇f(σ_N)‖ ≤ T ρ.
+   the reduced problem of step 2 on N, see :func:`_on_null_set`) is the answer iff −∇f(σ_N)
+   lies in T ρ Y·{‖u‖ ≤ 1}, i.e. ‖Y⁺ ∇f(σ_N)‖ ≤ T ρ.
 2. Otherwise F is differentiable at its minimiser, and damped Newton runs in y = sig(σ)^r
    (σ = sig(y)^(1/r)): with H the Hessian of the smooth terms in σ and D = diag(dσ/dy) =
    diag(|y|^(1/r − 1)/r), the Jacobian H D + T K is non-singular even where σ_i = 0 (where
@@ -82,33 +82,104 @@ def _objective(
     return float(value)
 
 
+def _newton(
+    m: np.ndarray,
+    s: np.ndarray,
+    tk: np.ndarray,
+    r: float,
+    tkl: np.ndarray | None,
+    yreg: np.ndarray | None,
+    trho: float,
+    tol: float,
+    start: int,
+    limit: int,
+) -> tuple[np.ndarray, int, float]:
+    """Damped Newton in y = sig(σ)^r on F, F differentiable at its minimiser (module docstring, 2)."""
+    n = s.shape[0]
+    hk = m if tkl is None else m + tkl
+    extra = (tkl, yreg, trho)
+    y = _sig(s, r)  # start at σ = s_k
+    inv_r = 1.0 / r
+    residual = math.inf
+    for it in range(start, limit):
+        sigma = _sig(y, inv_r)
+        grad = m.dot(sigma - s) + tk * y
+        hess = hk
+        if tkl is not None:
+            grad = grad + tkl.dot(sigma)
+        if trho > 0:
+            yts = sigma.dot(yreg)
+            nb = math.sqrt(float(yts.dot(yts)))
+            if nb > 0:
+                ps = yreg.dot(yts)  # P σ, P = Y Yᵀ
+                grad = grad + ps * (trho / nb)
+                hess = hk + (trho / nb) * (yreg.dot(yreg.T) - np.outer(ps, ps) / (nb * nb))
+        residual = float(np.abs(grad).max())
+        if residual <= tol:
+            return sigma, it, residual
+        dsig = inv_r * np.abs(y) ** (inv_r - 1.0) if r < 1 else np.ones(n)  # dσ/dy
+        jac = hess * dsig + np.diag(tk)  # H D + T K
+        step = -np.linalg.solve(jac, grad)
+        f0 = _objective(m, s, sigma, y, tk, r, extra)
+        slope = float((dsig * grad).dot(step))  # dF/dα along the step, < 0
+        alpha = 1.0
+        while True:
+            trial = y + alpha * step
+            f1 = _objective(m, s, _sig(trial, inv_r), trial, tk, r, extra)
+            if f1 <= f0 + 1e-4 * alpha * slope + 8 * _EPS * abs(f0) or alpha < 1e-12:
+                break
+            alpha *= 0.5
+        y = trial
+    raise ImplicitSolverError(limit, residual, tol)
+
+
 def _on_null_set(
     m: np.ndarray,
     s: np.ndarray,
     tk: np.ndarray,
     r: float,
-    kl: np.ndarray | None,
+    tkl: np.ndarray | None,
+    yreg: np.ndarray,
     z: np.ndarray,
     tol: float,
     limit: int,
 ) -> tuple[np.ndarray, int]:
-    """The minimiser of the smooth part f of F on span(z) (z orthonormal, (n, d)), and the iterations."""
+    """The minimiser of the smooth part f of F on N = span(z) (z orthonormal, (n, d)), and the iterations.
+
+    When N has a basis of columns with disjoint supports (N of dimension 1, or N spanned by the
+    coordinates of the rows of Y that are zero: regulation, where only gravity is left), f on N
+    is the same smooth problem in d variables, with M' = ZᵀM̂Z, s' = M'⁻¹ZᵀM̂s_k and
+    T k'_j = Σ_i T k_i |Z_ij|^(r+1), solved by :func:`_newton`. Otherwise (not met on the SCARA
+    in the tests) damped Newton on N with the curvature capped at |σ_i| ≥ 1e-12 ‖s_k‖∞, which
+    may stall and then raise ImplicitSolverError.
+    """
+    d = z.shape[1]
+    zero_rows = np.flatnonzero(~np.any(yreg, axis=1))
+    if zero_rows.size == d:
+        z = np.eye(s.shape[0])[:, zero_rows]
+    if zero_rows.size == d or d == 1:
+        mr = z.T.dot(m).dot(z)
+        sr = np.linalg.solve(mr, z.T.dot(m.dot(s)))
+        tkr = (np.abs(z) ** (1.0 + r)).T.dot(tk)
+        klr = None if tkl is None else z.T.dot(tkl).dot(z)
+        zr, it, _ = _newton(mr, sr, tkr, r, klr, None, 0.0, tol / math.sqrt(d), 0, limit)
+        return z.dot(zr), it
     sigma = z.dot(z.T.dot(s))
     cap = 1e-12 * float(np.abs(s).max())
-    hk = m if kl is None else m + kl
+    hk = m if tkl is None else m + tkl
     for it in range(limit):
-        grad = m.dot(sigma - s) + tk * _sig(sigma, r) + (0.0 if kl is None else kl.dot(sigma))
+        grad = m.dot(sigma - s) + tk * _sig(sigma, r) + (0.0 if tkl is None else tkl.dot(sigma))
         gz = z.T.dot(grad)
         if float(np.abs(z.dot(gz)).max()) <= tol:
             return sigma, it
         curv = tk * r * np.maximum(np.abs(sigma), cap) ** (r - 1.0) if r < 1 else tk
         step = -z.dot(np.linalg.solve(z.T.dot(hk + np.diag(curv)).dot(z), gz))
-        f0 = _objective(m, s, sigma, _sig(sigma, r), tk, r, (kl, None, 0.0))
+        f0 = _objective(m, s, sigma, _sig(sigma, r), tk, r, (tkl, None, 0.0))
         slope = float(grad.dot(step))
         alpha = 1.0
         while alpha > 1e-12:
             trial = sigma + alpha * step
-            f1 = _objective(m, s, trial, _sig(trial, r), tk, r, (kl, None, 0.0))
+            f1 = _objective(m, s, trial, _sig(trial, r), tk, r, (tkl, None, 0.0))
             if f1 <= f0 + 1e-4 * alpha * slope + 8 * _EPS * abs(f0):
                 break
             alpha *= 0.5
@@ -152,7 +223,7 @@ def solve_unchecked(
             if z.shape[1] == 0:
                 sigma_n = np.zeros(n)
             else:
-                sigma_n, iterations = _on_null_set(m, s, tk, r, tkl, z, tol, max_iterations)
+                sigma_n, iterations = _on_null_set(m, s, tk, r, tkl, yreg, z, tol, max_iterations)
             grad = m.dot(sigma_n - s) + tk * _sig(sigma_n, r) + (0.0 if tkl is None else tkl.dot(sigma_n))
             dual = np.linalg.norm(u[:, :rank].T.dot(grad) / sv[:rank])  # ‖Y⁺ ∇f‖, the least ‖u‖
             if dual <= trho:
@@ -160,41 +231,8 @@ def solve_unchecked(
                 if residual > tol:
                     raise ImplicitSolverError(iterations, residual, tol)
                 return ImplicitStep(sigma=sigma_n, iterations=iterations, residual=residual, tolerance=tol)
-    hk = m if tkl is None else m + tkl
-    extra = (tkl, yreg, trho)
-    y = _sig(s, r)  # start at σ = s_k
-    inv_r = 1.0 / r
-    residual = math.inf
-    for it in range(iterations, max_iterations):
-        sigma = _sig(y, inv_r)
-        grad = m.dot(sigma - s) + tk * y
-        hess = hk
-        if tkl is not None:
-            grad = grad + tkl.dot(sigma)
-        if trho > 0:
-            yts = sigma.dot(yreg)
-            nb = math.sqrt(float(yts.dot(yts)))
-            if nb > 0:
-                ps = yreg.dot(yts)  # P σ, P = Y Yᵀ
-                grad = grad + ps * (trho / nb)
-                hess = hk + (trho / nb) * (yreg.dot(yreg.T) - np.outer(ps, ps) / (nb * nb))
-        residual = float(np.abs(grad).max())
-        if residual <= tol:
-            return ImplicitStep(sigma=sigma, iterations=it, residual=residual, tolerance=tol)
-        dsig = inv_r * np.abs(y) ** (inv_r - 1.0) if r < 1 else np.ones(n)  # dσ/dy
-        jac = hess * dsig + np.diag(tk)  # H D + T K
-        step = -np.linalg.solve(jac, grad)
-        f0 = _objective(m, s, sigma, y, tk, r, extra)
-        slope = float((dsig * grad).dot(step))  # dF/dα along the step, < 0
-        alpha = 1.0
-        while True:
-            trial = y + alpha * step
-            f1 = _objective(m, s, _sig(trial, inv_r), trial, tk, r, extra)
-            if f1 <= f0 + 1e-4 * alpha * slope + 8 * _EPS * abs(f0) or alpha < 1e-12:
-                break
-            alpha *= 0.5
-        y = trial
-    raise ImplicitSolverError(max_iterations, residual, tol)
+    sigma, it, residual = _newton(m, s, tk, r, tkl, yreg, trho, tol, iterations, max_iterations)
+    return ImplicitStep(sigma=sigma, iterations=it, residual=residual, tolerance=tol)
 
 
 def diagonal_k(k: ArrayLike, n: int) -> np.ndarray:
