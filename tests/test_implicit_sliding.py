@@ -107,11 +107,6 @@ def test_finite_time_reaching_between_its_bounds():
     within 2^r of it on the way in, and its tail to the tolerance is doubly logarithmic.
     """
     rng = np.random.default_rng(11)
-    c = 0.5
-    for _ in range(60):
-        c = 1.0 - c**R
-        c = min(max(c, 1e-3), 1.0)
-    c = float(np.clip(c, 1e-6, 1 - 1e-9))
     c = next(x for x in np.linspace(0.3, 0.6, 300001) if x + x**R >= 1.0)
     for _ in range(12):
         s0 = 10 ** rng.uniform(-4, 0)
