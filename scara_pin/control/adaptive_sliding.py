@@ -134,9 +134,9 @@ class AdaptiveTerminalSlidingController(TerminalSlidingController):
         k_linear: K_l, the linear reaching term, positive semi-definite [N·m·s/rad].
 
     Attributes:
-        theta_hat: the current estimate θ̂ (a copy), (m,); ``gamma``: Γ, (m, m);
-        ``theta_min``, ``theta_max``: the box; ``theta_history``: θ̂_k of every tick since
-        :meth:`reset` when ``record`` is true, else empty.
+        gamma: Γ, (m, m); ``theta_min``, ``theta_max``: the box; ``theta_history``: θ̂_k of
+        every tick since :meth:`reset` when ``record`` is true, else empty. The current
+        estimate θ̂ is the property :attr:`theta_hat`.
 
     Raises:
         ~scara_pin.exceptions.GainError: a bad gain (named), a non-diagonal or negative Γ, a box
