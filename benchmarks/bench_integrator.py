@@ -19,6 +19,7 @@ from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.references import JointSine, hold
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.model import kinetic_energy, potential_energy
+from scara_pin.sim import JointLimits
 from scara_pin.sim.simulator import simulate
 
 Q_MID = np.array([0.2, 1.5, 1.5, 0.0])
@@ -58,6 +59,7 @@ def main() -> None:
             v0=np.array([1.0, -1.5, 2.0, 0.05]),
             substeps=n,
             max_error=1e6,
+            joint_limits=JointLimits.IGNORE,  # free motion: the slide falls through its stroke
         ),
     }
     print(f"{'case':5} {'substeps':>8} {'max |q - q_ref32|':>18} {'energy drift [J]':>17} {'time ratio':>10}")
