@@ -37,6 +37,8 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_integrator.py
 	$(PY) benchmarks/bench_urdf.py
 	$(PY) benchmarks/sweep_epsilon.py
+	$(PY) benchmarks/compare_implicit.py
+	$(PY) benchmarks/compare_adaptive.py
 
 urdf: $(STAMP)
 	$(VENV)/bin/scara-pin urdf
