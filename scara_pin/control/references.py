@@ -218,6 +218,10 @@ class TabulatedReference:
             [rad | m, rad/s | m/s, rad/s² | m/s²], or an object with such an ``evaluate``.
         duration: last time [s].
         dt: the grid step [s] (the controller's period).
+
+    Attributes:
+        source: the reference the table was built from (vectorised), kept so that the plant's
+            record between the ticks (:mod:`scara_pin.sim.dense`) can evaluate it there.
     """
 
     def __init__(self, reference: object, duration: float, dt: float) -> None:
@@ -229,6 +233,7 @@ class TabulatedReference:
                 "duration", duration, f"a whole number of steps dt = {self.dt:g} s (within 1e-9 relative)"
             )
         self.t = self.dt * np.arange(n)
+        self.source = reference
         out = reference_function(reference)(self.t)
         expected = f"(q_d, q̇_d, q̈_d) of shapes (N, nq), (N, nv), (N, nv) for N = {n} times"
         try:

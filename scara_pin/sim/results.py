@@ -39,6 +39,11 @@ class SimulationResult:
         sliding: the controller's sliding variable s, (N, nv), or None if it has none.
         dt: controller sampling period [s]; substeps: plant RK4 steps per period.
         meta: plain data describing the run (controller, plant, options).
+        fine: the plant between the ticks, or None (the default; :func:`~scara_pin.sim.simulator.simulate`
+            with ``output_rate``): a SimulationResult on t_fine = j·dt/m (m points a tick, the
+            ticks included) with q, v, the held τ, x and the reference at those times
+            (:mod:`scara_pin.sim.dense`); its ``sliding`` and ``fine`` are None, its ``meta``
+            the run's plus ``record = "fine"`` and ``output_rate`` [Hz].
     """
 
     t: np.ndarray
@@ -54,6 +59,7 @@ class SimulationResult:
     dt: float = 1e-3
     substeps: int = 1
     meta: dict[str, Any] = field(default_factory=dict)
+    fine: SimulationResult | None = None
 
     @property
     def joint_error(self) -> np.ndarray:
@@ -74,7 +80,7 @@ class SimulationResult:
         """The samples with start ≤ t ≤ stop [s]."""
         keep = (self.t >= start - 1e-12) & (self.t <= stop + 1e-12)
         kw = {name: (None if getattr(self, name) is None else getattr(self, name)[keep]) for name in _ARRAYS}
-        return dataclasses.replace(self, **kw)
+        return dataclasses.replace(self, **kw, fine=None if self.fine is None else self.fine.window(start, stop))
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write to a ``.npz`` file (arrays, plus meta as strict JSON), atomically; returns the path.
@@ -95,6 +101,9 @@ class SimulationResult:
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
         arrays = {n: getattr(self, n) for n in _ARRAYS if getattr(self, n) is not None}
+        if self.fine is not None:  # the record between the ticks, as fine_t, fine_q, …
+            arrays.update({f"fine_{n}": getattr(self.fine, n) for n in _ARRAYS if n != "sliding"})
+            arrays["_fine_rate"] = np.array(float(self.fine.meta["output_rate"]))
         meta = np.array(strict_json.dumps(self.meta, name="meta"))
         scalars = np.array([self.dt, self.substeps], dtype=float)
         _outputs.write_file(path, lambda handle: np.savez_compressed(handle, **arrays, _scalars=scalars, _meta=meta))
@@ -125,6 +134,8 @@ class SimulationResult:
                 arrays = {n: (data[n] if n in data else None) for n in _ARRAYS}
                 dt, substeps = data["_scalars"]
                 meta = strict_json.loads(str(data["_meta"]))
+                fine = {n: data[f"fine_{n}"] for n in _ARRAYS if f"fine_{n}" in data}
+                rate = float(data["_fine_rate"]) if fine else None
         except (zipfile.BadZipFile, EOFError, KeyError, ValueError, TypeError) as exc:
             raise InvalidInputError(
                 "path", str(path), "a .npz file written by SimulationResult.save", f"{type(exc).__name__}: {exc}"
@@ -132,4 +143,9 @@ class SimulationResult:
         if any(arrays[n] is None for n in _ARRAYS if n != "sliding"):
             missing = [n for n in _ARRAYS if n != "sliding" and arrays[n] is None]
             raise InvalidInputError("path", str(path), "a .npz file written by SimulationResult.save", f"no {missing}")
-        return cls(**arrays, dt=float(dt), substeps=int(substeps), meta=meta)
+        kw = dict(dt=float(dt), substeps=int(substeps))
+        if fine and len(fine) != len(_ARRAYS) - 1:
+            raise InvalidInputError("path", str(path), "a .npz file written by SimulationResult.save", "fine_* partial")
+        if fine:
+            fine = cls(**fine, **kw, meta=dict(meta, record="fine", output_rate=rate))
+        return cls(**arrays, **kw, meta=meta, fine=fine or None)

@@ -54,6 +54,7 @@ from ..control.references import TabulatedReference, as_reference_point, referen
 from ..exceptions import InvalidInputError, ShapeError, SimulationDivergedError
 from ..model.dynamics import aba
 from ..model.robot import Robot
+from .dense import fine_nodes, fine_steps, tool_positions, with_fine
 from .disturbances import MeasurementNoise, PositionKick, checked_disturbance, checked_kicks, noise_std
 from .limits import JointLimits, check_start, position_limits
 from .results import SimulationResult
@@ -78,15 +79,6 @@ class TorqueLimit(enum.Enum):
     MODEL = "model"
 
 
-def _tool_positions(robot: Robot, qs: np.ndarray) -> np.ndarray:
-    out = np.empty((len(qs), 3))
-    model, data, fid = robot.model, robot.data, robot.tool_frame_id
-    for i, q in enumerate(qs):
-        pin.forwardKinematics(model, data, q)
-        out[i] = pin.updateFramePlacement(model, data, fid).translation
-    return out
-
-
 def simulate(
     plant: Robot,
     controller: Controller,
@@ -104,6 +96,7 @@ def simulate(
     max_error: float | Sequence[float] = 1.0,
     joint_limits: JointLimits = JointLimits.RAISE,
     meta: dict | None = None,
+    output_rate: float | None = None,
 ) -> SimulationResult:
     """Run ``controller`` on ``plant`` along ``reference`` for ``duration`` seconds.
 
@@ -130,6 +123,9 @@ def simulate(
         joint_limits: what to do at a joint beyond its URDF position limit (:class:`JointLimits`,
             module docstring); recorded in the result's ``meta``.
         meta: plain data stored in the result.
+        output_rate: None (output at the ticks only), or a rate [Hz] that is a whole multiple m
+            of 1/dt: the result's ``fine`` then also holds the plant and the reference m times a
+            tick (dense output of the RK4, :mod:`scara_pin.sim.dense`); the ticks are unchanged.
 
     Returns:
         A :class:`~scara_pin.sim.results.SimulationResult`.
@@ -159,6 +155,7 @@ def simulate(
     q = ref0.q.copy() if q0 is None else as_vector("q0", real_array("q0", q0, f"a real array ({nq},)"), nq)
     v = ref0.v.copy() if v0 is None else as_vector("v0", real_array("v0", v0, f"a real array ({nv},)"), nv)
     bound = _max_error(max_error, nv)
+    m = fine_steps(output_rate, dt, n_steps, nq, nv)
     limit = _torque_limit(plant, torque_limit)
     stops = None if joint_limits is JointLimits.IGNORE else position_limits(model)
     if stops is not None:
@@ -186,6 +183,7 @@ def simulate(
         rec_qr, rec_vr, rec_ar = (arr.copy() for arr in table)
     has_sliding = getattr(controller, "sliding_variable", None) is not None
     rec_s = np.empty((n, nv)) if has_sliding else None
+    nodes_x, nodes_f = fine_nodes(m, n_steps, substeps, nq + nv)  # the RK4 nodes, for output_rate
     h = dt / substeps
     half_h, sixth_h = 0.5 * h, h / 6.0
     bounds = bound.tolist()
@@ -262,6 +260,8 @@ def simulate(
             for i in range(substeps):
                 ti = t + i * h
                 k1 = deriv(x, ti)
+                if nodes_x is not None:
+                    nodes_x[k, i], nodes_f[k, i] = x, k1
                 k2 = deriv(plus(x, half_h * k1), ti + half_h)
                 k3 = deriv(plus(x, half_h * k2), ti + half_h)
                 k4 = deriv(plus(x, h * k3), ti + h)
@@ -280,6 +280,8 @@ def simulate(
                     bad |= ~np.isfinite(q)
                 j = int(np.flatnonzero(bad)[0]) if bad.any() else None
                 raise SimulationDivergedError(t + dt, j, x.copy(), "non-finite plant state")
+            if nodes_x is not None:  # the tick's end, and ẋ there under the held (old) torque
+                nodes_x[k, substeps], nodes_f[k, substeps] = x, deriv(x, t + dt)
 
     rec_q, rec_v = np.ascontiguousarray(rec_x[:, :nq]), np.ascontiguousarray(rec_x[:, nq:])
     info = {
@@ -295,7 +297,7 @@ def simulate(
         else dict(q_std=np.asarray(noise.q_std).tolist(), v_std=np.asarray(noise.v_std).tolist(), seed=noise.seed),
     }
     info.update(meta or {})
-    return SimulationResult(
+    result = SimulationResult(
         t=ts,
         q=rec_q,
         v=rec_v,
@@ -303,13 +305,14 @@ def simulate(
         q_ref=rec_qr,
         v_ref=rec_vr,
         a_ref=rec_ar,
-        x=_tool_positions(plant, rec_q),
-        x_ref=_tool_positions(plant, rec_qr),
+        x=tool_positions(plant, rec_q),
+        x_ref=tool_positions(plant, rec_qr),
         sliding=rec_s,
         dt=dt,
         substeps=substeps,
         meta=info,
     )
+    return result if m is None else with_fine(result, plant, reference, (nodes_x, nodes_f), m, output_rate)
 
 
 def _positive(name: str, value: object, expected: str) -> float:
