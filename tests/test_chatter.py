@@ -50,6 +50,8 @@ def test_alternation_has_rate_one_and_its_power_at_nyquist():
     frac = chatter.high_frequency_power_fraction(res, cutoff=100.0)
     np.testing.assert_allclose(frac[[0, 1, 3]], 1.0, rtol=1e-12)
     assert frac[2] == 0.0  # a constant torque has no power
+    noisy = with_torque(0.981 + 1e-13 * np.random.default_rng(3).standard_normal((n, 4)))
+    np.testing.assert_array_equal(chatter.high_frequency_power_fraction(noisy), 0.0)  # round-off is not power
     np.testing.assert_allclose(chatter.torque_total_variation(res), [2 * (n - 1), 6 * (n - 1), 0, 0.008 * (n - 1)])
     np.testing.assert_allclose(chatter.control_effort(res), [1, 9, 0, 1.6e-5] * np.array((n - 1) * 1e-3))
 

@@ -22,6 +22,9 @@ from .results import SimulationResult
 #: Default noise threshold on |Δτ_k| of :func:`increment_sign_change_rate` [N·m | N].
 INCREMENT_THRESHOLD = 0.01
 
+#: RMS variation about the mean below which a torque counts as constant [N·m | N].
+POWER_FLOOR = 1e-6
+
 #: Default cutoff of :func:`high_frequency_power_fraction` [Hz].
 CUTOFF_FREQUENCY = 100.0
 
@@ -84,7 +87,9 @@ def high_frequency_power_fraction(
     P_j(f) is the periodogram of τ_{k,j} over the window's ticks (sampled at 1/dt, mean
     removed, boxcar window: ``scipy.signal.periodogram``); the fraction is
     Σ_{f > cutoff} P_j(f) / Σ_{f > 0} P_j(f), 0 for a constant torque. A ±1 alternation puts
-    all its power at the Nyquist frequency 1/(2 dt), fraction 1.
+    all its power at the Nyquist frequency 1/(2 dt), fraction 1. A torque whose RMS variation
+    about its mean is ≤ :data:`POWER_FLOOR` counts as constant (fraction 0): the round-off in a
+    constant gravity torque is white and would otherwise read as ≈ 1 − 2 cutoff·dt.
     """
     fc = real_scalar("cutoff", cutoff, "a finite frequency > 0 [Hz]")
     if not (np.isfinite(fc) and fc > 0):
@@ -93,7 +98,8 @@ def high_frequency_power_fraction(
     f, p = scipy.signal.periodogram(tau, fs=1.0 / dt, detrend="constant", axis=0)
     total = p[f > 0].sum(axis=0)
     high = p[f > fc].sum(axis=0)
-    return np.divide(high, total, out=np.zeros_like(total), where=total > 0)
+    varies = tau.std(axis=0) > POWER_FLOOR
+    return np.divide(high, total, out=np.zeros_like(total), where=varies & (total > 0))
 
 
 def control_effort(result: SimulationResult, window: tuple[float, float] | None = None) -> np.ndarray:
