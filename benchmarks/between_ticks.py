@@ -12,11 +12,9 @@ import time
 
 import numpy as np
 
-from scara_pin.control.references import JointReference, TabulatedReference
 from scara_pin.model.scara import load_scara
 from scara_pin.sim import chatter
 from scara_pin.sim.metrics import STATIONARY_WINDOW, stationary_error
-from scara_pin.sim.simulator import simulate
 from scara_pin.study import scenarios as sc
 
 
@@ -28,13 +26,8 @@ def fmt(values: np.ndarray) -> str:
 def run(nominal, controller: str, **kw):
     """The circle scenario's run (main variant), timed; (result, seconds)."""
     s = sc.Scenario(experiment="circle", controller=controller, variant="main")
-    plant = sc.make_plant(nominal, s)
-    ref = JointReference(robot=nominal, path=s.path, elbow=s.elbow)
-    q0, v0 = sc.initial_state(nominal, s, ref)
-    table = TabulatedReference(ref, s.duration, s.dt)
-    ctrl = sc.make_controller(nominal, s, plant)
     start = time.perf_counter()
-    res = simulate(plant, ctrl, table, duration=s.duration, q0=q0, v0=v0, dt=s.dt, **kw)
+    res = sc.run_scenario(s, nominal, **kw)
     return res, time.perf_counter() - start
 
 

@@ -38,10 +38,7 @@ SCENARIO = sc.Scenario(experiment="uncertainty", controller="TSM", plant_fractio
 
 def run(controller: object, plant: sp.Robot) -> tuple[float, np.ndarray]:
     """(stationary error [m], final θ̂ or θ0) of one circle run of ``controller`` on ``plant``."""
-    ref = sp.JointReference(robot=NOMINAL, path=SCENARIO.path, elbow=SCENARIO.elbow)
-    table = sp.TabulatedReference(ref, SCENARIO.duration, SCENARIO.dt)
-    q0, v0 = sc.initial_state(NOMINAL, SCENARIO, ref)
-    res = sp.simulate(plant, controller, table, duration=SCENARIO.duration, q0=q0, v0=v0, dt=SCENARIO.dt)
+    res = sc.run_scenario(SCENARIO, NOMINAL, controller=controller, plant=plant)
     return stationary_error(res), getattr(controller, "theta_hat", THETA0)
 
 

@@ -12,7 +12,6 @@ Run:  .venv/bin/python benchmarks/compare_implicit.py
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
@@ -21,12 +20,10 @@ import pinocchio as pin
 import scara_pin as sp
 from scara_pin.control import ReferencePoint
 from scara_pin.control.implicit_sliding import ImplicitTerminalSlidingController
-from scara_pin.control.references import TabulatedReference
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.model import scara_regressor as sr
 from scara_pin.sim.metrics import stationary_error
-from scara_pin.sim.simulator import simulate
-from scara_pin.study.scenarios import initial_state, paper_scenarios
+from scara_pin.study.scenarios import paper_scenarios, run_scenario
 
 
 def sign_flip_rate(tau: np.ndarray, t: np.ndarray, start: float = 0.5) -> np.ndarray:
@@ -56,9 +53,6 @@ def step_cost(ctrl: object, q: np.ndarray, v: np.ndarray, ref: ReferencePoint, n
 def main() -> None:
     nominal = sp.load_scara()
     scenario = next(s for s in paper_scenarios() if s.name == "circle/main/TSM")
-    reference = sp.JointReference(robot=nominal, path=scenario.path, elbow=scenario.elbow)
-    table = TabulatedReference(reference, scenario.duration, scenario.dt)
-    q0, v0 = initial_state(nominal, dataclasses.replace(scenario), reference)
     theta0 = sr.theta(nominal.parameters)
     laws = {
         "TSM": TerminalSlidingController(nominal, regressor=sr.regressor, theta0=theta0),
@@ -78,7 +72,7 @@ def main() -> None:
                 return tau
 
             ctrl.compute = counted
-        res = simulate(nominal.copy(), ctrl, table, duration=scenario.duration, q0=q0, v0=v0)
+        res = run_scenario(scenario, nominal, controller=ctrl)
         flips = sign_flip_rate(res.tau, res.t)
         extra = f"  Newton iterations mean {np.mean(iters):.2f} max {max(iters)}" if iters else ""
         print(

@@ -10,30 +10,23 @@ Run:  .venv/bin/python benchmarks/sweep_gftsm.py
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 import scara_pin as sp
-from scara_pin.control.references import TabulatedReference
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.model import scara_regressor as sr
 from scara_pin.sim.metrics import settling_time, stationary_error
-from scara_pin.sim.simulator import simulate
-from scara_pin.study.scenarios import initial_state, paper_scenarios
+from scara_pin.study.scenarios import paper_scenarios, run_scenario
 
 
 def main() -> None:
     nominal = sp.load_scara()
     scenario = next(s for s in paper_scenarios() if s.name == "circle/main/TSM")
-    reference = sp.JointReference(robot=nominal, path=scenario.path, elbow=scenario.elbow)
-    table = TabulatedReference(reference, scenario.duration, scenario.dt)
-    q0, v0 = initial_state(nominal, dataclasses.replace(scenario), reference)
     theta0 = sr.theta(nominal.parameters)
     print(f"{'alpha':>6} {'k_linear':>8} {'stationary [m]':>15} {'to 1e-5 m [s]':>14} {'peak |tau|':>11}")
     for alpha, k_linear in ((0, 0), (5, 0), (20, 0), (50, 0), (20, 10), (20, 30)):
         ctrl = TerminalSlidingController(nominal, regressor=sr.regressor, theta0=theta0, alpha=alpha, k_linear=k_linear)
-        res = simulate(nominal.copy(), ctrl, table, duration=scenario.duration, q0=q0, v0=v0)
+        res = run_scenario(scenario, nominal, controller=ctrl)
         print(
             f"{alpha:6g} {k_linear:8g} {stationary_error(res):15.2e} {settling_time(res, 1e-5):14.3f} "
             f"{np.abs(res.tau).max():11.3g}"

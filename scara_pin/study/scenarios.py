@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from ..control.computed_torque import ComputedTorqueController
+from ..control.controller import Controller
 from ..control.paths import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, Polyline
 from ..control.references import JointReference, TabulatedReference
 from ..control.terminal_sliding import PAPER_RHO, TerminalSlidingController
@@ -286,16 +287,33 @@ def initial_state(nominal: Robot, scenario: Scenario, reference: Callable) -> tu
     return q0, v0
 
 
-def run_scenario(scenario: Scenario, nominal: Robot | None = None) -> SimulationResult:
-    """Simulate one scenario; the result's ``meta`` names it."""
+def run_scenario(
+    scenario: Scenario,
+    nominal: Robot | None = None,
+    *,
+    controller: Controller | None = None,
+    plant: Robot | None = None,
+    **options: object,
+) -> SimulationResult:
+    """Simulate one scenario (its path, start, plant, kick); the result's ``meta`` names it.
+
+    Args:
+        scenario: the scenario.
+        nominal: the controller's nominal SCARA (default :func:`load_scara`).
+        controller: another controller to run on the scenario (default the scenario's,
+            :func:`make_controller`): the benchmarks compare laws on the paper's setups.
+        plant: another plant (default :func:`make_plant` (nominal, scenario)).
+        **options: more arguments of :func:`~scara_pin.sim.simulator.simulate`
+            (``output_rate``, ``substeps``, …).
+    """
     nominal = nominal or load_scara()
-    plant = make_plant(nominal, scenario)
+    plant = plant or make_plant(nominal, scenario)
     reference = JointReference(robot=nominal, path=scenario.path, elbow=scenario.elbow)
     table = TabulatedReference(reference, scenario.duration, scenario.dt)
     q0, v0 = initial_state(nominal, scenario, reference)
-    ctrl = make_controller(nominal, scenario, plant)
+    ctrl = controller or make_controller(nominal, scenario, plant)
     meta = {"scenario": scenario.name, "experiment": scenario.experiment, "variant": scenario.variant}
-    meta["controller"] = scenario.controller
+    meta["controller"] = scenario.controller if controller is None else controller.name
     meta["rho"] = getattr(ctrl, "rho", None)
     return simulate(
         plant,
@@ -307,6 +325,7 @@ def run_scenario(scenario: Scenario, nominal: Robot | None = None) -> Simulation
         dt=scenario.dt,
         kicks=() if scenario.kick is None else (scenario.kick,),
         meta=meta,
+        **options,
     )
 
 
