@@ -299,6 +299,9 @@ def simulate_batch(
             if rec is not None:
                 rec[k] = x[:4].T
             tau = law.torque(x[:4], x[4:], qd, vd, ad)
+            stuck = getattr(law, "unconverged", None)  # the implicit law's per-plant solver failures
+            if stuck is not None and stuck.any():
+                fail(stuck, t, None, "implicit step did not converge", k)
             bad_tau = ~np.isfinite(tau)
             if bad_tau.any():
                 fail(bad_tau.any(axis=0), t, bad_tau, "non-finite torque", k)

@@ -10,6 +10,8 @@ arithmetic, on joint-major arrays (4, B) (:mod:`scara_pin.sim.batched_dynamics`)
   φ with its ε band, q̇r, q̈r, s, the batched regressor Y, the robust term and the reaching
   term, with numpy's ``power`` in place of libm's ``pow`` (the last bit may differ: the law
   agrees to rounding, ``tests/test_batched.py`` checks 1e-12 N·m a tick).
+* :class:`~scara_pin.sim.batched_implicit.BatchedImplicitSliding` (its own module): the implicit
+  TSM (:mod:`scara_pin.control.implicit_sliding`) on this surface, its step plant by plant.
 
 The controller's nominal robot must be the SCARA with the nominal arm lengths d2, d3
 (the closed form's geometry). Every method is unchecked: the simulator passes finite float64
@@ -21,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..control.computed_torque import ComputedTorqueController
+from ..control.implicit_sliding import ImplicitTerminalSlidingController
 from ..control.terminal_sliding import TerminalSlidingController, _band_coefficients
 from ..exceptions import InvalidInputError
 from ..model.parameters import D2, D3
@@ -28,6 +31,7 @@ from ..model.robot import Robot
 from ..model.scara import scara_geometry
 from ..model.scara_regressor import regressor, theta
 from .batched_dynamics import batch_regressor, inverse_dynamics
+from .batched_implicit import BatchedImplicitSliding
 
 
 def nominal_theta(robot: Robot, name: str = "controller") -> np.ndarray:
@@ -162,8 +166,8 @@ class BatchedTerminalSliding:
         return tau
 
 
-def batched_controller(controller: object) -> BatchedComputedTorque | BatchedTerminalSliding:
-    """The batched form of a single-run CTC or explicit TSM (module docstring).
+def batched_controller(controller: object) -> BatchedComputedTorque | BatchedTerminalSliding | BatchedImplicitSliding:
+    """The batched form of a single-run CTC, explicit TSM or implicit TSM (module docstring).
 
     Raises:
         InvalidInputError: another controller (named ``controller``), or a nominal robot that is
@@ -174,6 +178,10 @@ def batched_controller(controller: object) -> BatchedComputedTorque | BatchedTer
         return BatchedComputedTorque(controller)
     if type(controller) is TerminalSlidingController:
         return BatchedTerminalSliding(controller)
+    if type(controller) is ImplicitTerminalSlidingController:  # its surface: the explicit TSM's, ρ = 0
+        return BatchedImplicitSliding(controller, BatchedTerminalSliding(controller._surface))
     raise InvalidInputError(
-        "controller", controller, "a ComputedTorqueController or TerminalSlidingController (the batched laws)"
+        "controller",
+        controller,
+        "a ComputedTorqueController, TerminalSlidingController or ImplicitTerminalSlidingController (the batched laws)",
     )

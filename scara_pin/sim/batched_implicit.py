@@ -1,0 +1,148 @@
+"""The implicit terminal sliding law (ITSM) for B SCARA plants: the surface vectorised, the step per plant.
+
+:class:`BatchedImplicitSliding` is
+:class:`~scara_pin.control.implicit_sliding.ImplicitTerminalSlidingController` on joint-major
+(4, B) arrays, built from a single-run controller (its gains, θ0, p, r, ε, ρ, robust columns,
+tolerance and iteration limits, so the law has one set of parameters):
+
+    τ = Y θ0 + M̂ (σ − s_k) / T,   σ = argmin F (implicit_sliding, Eqs. 1–2),
+
+with s_k, q̇r, q̈r the explicit surface's (the ε band of
+:class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`), Y the batched closed-form
+regressor and M̂ the closed form of the nominal model
+(:func:`~scara_pin.sim.batched_dynamics.mass_matrix`, Pinocchio's CRBA in the single-run law;
+they agree to rounding).
+
+Why the step stays per plant on this engine. σ comes from
+:func:`scara_pin.control.implicit_step.solve_unchecked`, the single-run solver itself, called
+once per plant and tick: the step branches plant by plant (σ = 0 in closed form on the sliding
+set, a reduced problem on the null set of Yᵀ, damped Newton with a line search whose length
+differs per plant, the λ-root fallback), so a vectorised Newton would be a second copy of that
+logic with masks at every branch, to be kept in step with the first; here the math has one
+source and the numba engine (:mod:`scara_pin.sim._numba_implicit`) is the fast path. The cost:
+about 10⁴ plant-ticks/s (docs/batched.md).
+
+A plant whose step does not converge (:class:`~scara_pin.exceptions.ImplicitSolverError`) gets
+a NaN torque and its flag in :attr:`BatchedImplicitSliding.unconverged`; the simulator records
+it as that plant's divergence ("implicit step did not converge") and the others go on.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..control.implicit_sliding import ImplicitTerminalSlidingController
+from ..control.implicit_step import solve_unchecked
+from ..exceptions import ImplicitSolverError, InvalidInputError
+from ..model.scara_regressor import regressor
+from .batched_dynamics import batch_regressor, mass_matrix
+
+if TYPE_CHECKING:
+    from .batched_control import BatchedTerminalSliding
+
+
+class BatchedImplicitSliding:
+    """:class:`~scara_pin.control.implicit_sliding.ImplicitTerminalSlidingController` for B plants.
+
+    Its regressor must be :func:`scara_pin.model.scara_regressor.regressor` (or none: the nominal
+    term is then the nominal model's closed form, the same M̂ q̈r + Ĉ q̇r + Ĝ).
+
+    Args:
+        controller: the single-run ITSM whose gains, solver settings and nominal model are used.
+        surface: the batched explicit TSM of the controller's surface (K, Λ, α, p, ε; ρ = 0),
+            whose ε band this law uses; ``batched_controller`` builds it.
+
+    Attributes:
+        name: the controller's name ("ITSM", "ITSM-tuned", …).
+        theta0: θ0 (11, 1) of the nominal term Y θ0 [kg·m², kg·m, kg].
+        theta_model: θ̂ (11, 1) of the nominal robot, for M̂.
+        k_diag: K's diagonal (4,) [N·m/(rad/s)^r]; ``k_linear``: K_l (4, 4) [N·m·s/rad].
+        columns: the robust columns (indices into the 11 of Y), or None for all of them.
+        sliding_variable, predicted: the last s_k and σ, (4, B) [rad/s | m/s].
+        iterations: the last tick's Newton iterations per plant, (B,).
+        unconverged: the last tick's plants whose step did not converge, (B,) bool.
+    """
+
+    def __init__(self, controller: ImplicitTerminalSlidingController, surface: BatchedTerminalSliding) -> None:
+        c = controller
+        if c.regressor is not None and c.regressor is not regressor:
+            raise InvalidInputError("controller", c.regressor, "an ITSM on scara_regressor.regressor (the closed form)")
+        self.name = c.name
+        self.surface = surface
+        self.theta_model = surface.theta0.copy()  # the surface has no θ0 of its own: the nominal robot's
+        self.theta0 = (self.theta_model if c.theta0 is None else c.theta0[:, None]).copy()
+        self.p, self.r, self.epsilon = c.p, c.r, c.epsilon
+        self.k_diag = c.k_diag.copy()
+        self.k_linear = c.k_linear.copy()
+        self._kl = c.k_linear if np.any(c.k_linear) else None
+        self.rho, self.dt = c.rho, c.dt
+        self.tolerance, self.max_iterations = c.tolerance, c.max_iterations
+        self.columns = None if c._columns is None else list(c._columns)
+        self.sliding_variable = self.predicted = None
+        self.iterations = self.unconverged = None
+
+    def reset(self, batch: int) -> None:
+        """Forget the last step of ``batch`` plants."""
+        self.sliding_variable = np.zeros((4, batch))
+        self.predicted = np.zeros((4, batch))
+        self.iterations = np.zeros(batch, dtype=np.int64)
+        self.unconverged = np.zeros(batch, dtype=bool)
+
+    def references(
+        self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, q̇r, q̈r), each (4, B): the explicit surface of TSM (Eqs. 5–10, the ε band)."""
+        sf = self.surface
+        e = q - q_d
+        ed = v - v_d
+        phi, dphi = sf._phi(e)
+        v_r = v_d - sf.alpha * e - sf.lam * phi
+        with np.errstate(invalid="ignore"):
+            term = np.where((e == 0) & (ed == 0), 0.0, dphi * ed)
+        a_r = a_d - sf.alpha * ed - sf.lam * term
+        return v - v_r, v_r, a_r
+
+    def torque(self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> np.ndarray:
+        """τ = Y θ0 + M̂ (σ − s_k)/T, (4, B) [N·m | N]; NaN where the step did not converge.
+
+        Args:
+            q, v: measured q (4, B) [rad | m], q̇ (4, B) [rad/s | m/s].
+            q_d, v_d, a_d: the reference (4, 1) or (4, B).
+        """
+        s, v_r, a_r = self.references(q, v, q_d, v_d, a_d)
+        y = batch_regressor(q, v, v_r, a_r)
+        b = q.shape[1]
+        tau = np.einsum("ikb,kb->ib", y, np.broadcast_to(self.theta0, (11, b)))
+        m11, m12, m13, m22, m23, m33, m44 = (np.broadcast_to(e, (b,)) for e in mass_matrix(q, self.theta_model))
+        zero = np.zeros(b)
+        mass = np.array([[m11, m12, m13, zero], [m12, m22, m23, zero], [m13, m23, m33, zero], [zero, zero, zero, m44]])
+        sigma = np.empty((4, b))
+        self.iterations = np.zeros(b, dtype=np.int64)
+        self.unconverged = np.zeros(b, dtype=bool)
+        robust = self.rho > 0
+        for i in range(b):
+            yi = None
+            if robust:
+                yi = y[:, :, i] if self.columns is None else y[:, self.columns, i]
+            if not np.all(np.isfinite(s[:, i])) or (robust and not np.all(np.isfinite(yi))):
+                sigma[:, i] = np.nan  # a non-finite measurement: the simulator reports the torque
+                continue
+            try:
+                step = solve_unchecked(
+                    mass[:, :, i], s[:, i], self.dt, self.k_diag, self.r, self._kl, yi, self.rho,
+                    self.tolerance, self.max_iterations,
+                )  # fmt: skip
+            except ImplicitSolverError as err:
+                sigma[:, i] = np.nan
+                self.unconverged[i] = True
+                self.iterations[i] = err.iterations
+                continue
+            sigma[:, i] = step.sigma
+            self.iterations[i] = step.iterations
+        self.sliding_variable, self.predicted = s, sigma
+        return tau + np.einsum("ijb,jb->ib", mass, sigma - s) / self.dt
+
+
+__all__ = ["BatchedImplicitSliding"]
