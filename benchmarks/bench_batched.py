@@ -15,6 +15,10 @@ Subjects, each timed in this process, median over interleaved repetitions:
   ``NUMBA_NUM_THREADS`` says otherwise); its compilation or cache load, once, is printed apart;
 * the paper's explicit TSM (ρ = 0.045, the closed-form regressor) on both engines, paper
   plants (the issue's target for it: ≥ 500,000).
+* the implicit TSM, the study's "ITSM" and "ITSM-tuned" (``make_controller``), on both engines,
+  paper plants, beside one ``simulate`` of it (the numpy engine solves the step plant by plant
+  with the single-run solver: timed on ``--implicit-batch`` plants, one run; the issue's target
+  for the batched law: ≥ 500,000 plant-ticks/s), and its agreement with ``simulate``.
 
 The issue's target: batched CTC ≥ 2,000,000 plant-ticks/s on 2 cores. The machine is shared
 with other jobs; the load average is printed beside the figures.
@@ -23,6 +27,7 @@ with other jobs; the load average is printed beside the figures.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import os
 import platform
@@ -40,7 +45,7 @@ from scara_pin.model.scara import load_real_scara, load_scara
 from scara_pin.model.scara_regressor import regressor, theta
 from scara_pin.sim import metrics, random_plants, scara_plant, simulate
 from scara_pin.sim.batched import BatchPlants, simulate_batch
-from scara_pin.study.scenarios import initial_state, paper_scenarios
+from scara_pin.study.scenarios import initial_state, make_controller, paper_scenarios
 
 TARGET = 2_000_000
 TSM_TARGET = 500_000
@@ -68,9 +73,41 @@ def agreement(nominal, ctrl, table, q0, v0, duration: float, windows: dict) -> N
                 dm = max(dm, abs(got[name][i] - value))
                 dm_fast = max(dm_fast, abs(got_fast[name][i] - value))
     print(
-        f"  agreement with simulate, CTC, 4 plants, {duration:g} s: numpy engine |Δq| ≤ {dq:.1e} rad at every "
+        f"  agreement with simulate, {ctrl.name}, 4 plants, {duration:g} s: numpy engine |Δq| ≤ {dq:.1e} rad at every "
         f"tick, metrics |Δ| ≤ {dm:.1e} m; numba engine |Δq(end)| ≤ {dq_final:.1e} rad, metrics ≤ {dm_fast:.1e} m"
     )
+
+
+def implicit_rows(nominal, scenario, table, q0, v0, args, th, windows: dict, repeat: int) -> None:
+    """Print the implicit TSM's rows: agreement with simulate, then plant-ticks/s on both engines."""
+    ticks = round(args.duration / 1e-3)
+    for name in ("ITSM", "ITSM-tuned"):
+        ctrl = make_controller(nominal, dataclasses.replace(scenario, controller=name))
+        agreement(nominal, ctrl, table, q0, v0, args.duration, windows)
+        options = dict(duration=args.duration, nominal=nominal, q0=q0, v0=v0, windows=windows)
+        start = time.perf_counter()
+        r = simulate(nominal.copy(name="plant"), ctrl, table, duration=args.duration, q0=q0, v0=v0)
+        for w in windows.values():
+            metrics.stationary_error(r.fine, w)
+        single = ticks / (time.perf_counter() - start)
+        small = BatchPlants.from_arrays(th[: args.implicit_batch])
+        start = time.perf_counter()
+        simulate_batch(small, ctrl, table, **options)
+        slow = small.size * ticks / (time.perf_counter() - start)
+        paper = BatchPlants.from_arrays(th)
+        rates = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            out = simulate_batch(paper, ctrl, table, engine="numba", **options)
+            rates.append(paper.size * ticks / (time.perf_counter() - start))
+        fast = statistics.median(rates)
+        verdict = "PASS" if fast >= TSM_TARGET else "MISS"
+        print(
+            f"  {name} (implicit), paper plants: simulate {single:9,.0f}; numpy engine (B = {small.size}, one run) "
+            f"{slow:9,.0f} ({slow / single:4.1f}×); numba engine {fast:12,.0f} plant-ticks/s "
+            f"({fast / single:6.1f}× simulate), {int(out.diverged.sum())} of {paper.size} diverged; "
+            f"target ≥ {TSM_TARGET:,}: {verdict}"
+        )
 
 
 def main() -> None:
@@ -78,6 +115,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="3 repetitions instead of 5")
     parser.add_argument("--batch", type=int, default=1000, help="B, plants a batch (default 1000)")
     parser.add_argument("--duration", type=float, default=1.0, help="simulated time a run [s] (default 1)")
+    parser.add_argument("--implicit-batch", type=int, default=8, help="B of the ITSM numpy-engine row (default 8)")
     args = parser.parse_args()
     repeat = 3 if args.quick else 5
     nominal = load_scara()
@@ -153,6 +191,7 @@ def main() -> None:
         print(
             f"  paper TSM (explicit), engine={engine}: {rate:12,.0f} plant-ticks/s; target ≥ {TSM_TARGET:,}: {verdict}"
         )
+    implicit_rows(nominal, scenario, table, q0, v0, args, th, windows, repeat)
 
 
 if __name__ == "__main__":

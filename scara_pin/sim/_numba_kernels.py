@@ -17,6 +17,12 @@ import numpy as np
 
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
+from ._numba_implicit import implicit_torque, workspace_nb
+
+#: The first 16 hex digits of the SHA-256 of the kernel's callees in other files. Numba's disk
+#: cache keys ``run`` on this file's text alone, so a change there must change a line here
+#: (``tests/test_batched_implicit.py`` checks these; ``tools/numba_callees.py`` prints them).
+CALLEES = {"_numba_implicit.py": "8578e7ba1b7c791c", "_numba_newton.py": "f69910313726b801"}
 
 d2, d3, g, inv_vs = D2, D3, GRAVITY, 1.0 / VELOCITY_SCALE
 #: LLVM may fuse a·b + c into one FMA (a rounding less; no other fast-math licence: NaN and inf
@@ -221,7 +227,7 @@ def run(
     fine_lo, fine_hi, tick_lo, tick_hi = spans
     idx, w00, w01, hw10, hw11 = hermite
     substeps, m, check_limits, frictionless, law = ints
-    tsm_arrays, tsm_scalars = tsm
+    tsm_arrays, tsm_scalars, implicit = tsm
     n, nw = qr.shape[0], fine_lo.shape[0]
     h = dt / substeps
     half_h, sixth_h = 0.5 * h, h / 6.0
@@ -235,6 +241,7 @@ def run(
         nx, nf = np.empty((substeps + 1, 8)), np.empty((substeps + 1, 8))
         cont, tick, jmax = np.full(nw, -np.inf), np.full(nw, -np.inf), np.zeros(4)
         code, when, joint = 0, math.nan, -1
+        iwork = workspace_nb()
         for k in range(n):
             t = dt * k
             for j in range(4):
@@ -245,6 +252,11 @@ def run(
                 break
             if law == 1:
                 tsm_torque(x, qr[k], vr[k], ar[k], tsm_arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
+            elif law == 2:  # implicit TSM: Y θ0 and s_k from the surface (K = 0, ρ = 0 there), then σ
+                tsm_torque(x, qr[k], vr[k], ar[k], tsm_arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
+                if not implicit_torque(inverse(x[:4], x[4:], implicit[0], acmd), sv, y, implicit, tau, iwork):
+                    code, when, joint = 5, t, -1
+                    break
             else:
                 for j in range(4):
                     acmd[j] = ar[k, j] + kv[j] * (vr[k, j] - x[4 + j]) + kp[j] * (qr[k, j] - x[j])

@@ -201,7 +201,7 @@ def simulate_batch(
 
     Args:
         plants: the B plants (:class:`BatchPlants`).
-        controller: a single-run CTC or explicit TSM (its batched form,
+        controller: a single-run CTC, explicit TSM or implicit TSM (its batched form,
             :func:`~scara_pin.sim.batched_control.batched_controller`).
         reference: as ``simulate``'s (t [s] → (q_d, q̇_d, q̈_d)), evaluable between the ticks.
         duration: simulated time [s], a whole number ≥ 1 of ``dt``.
@@ -215,8 +215,8 @@ def simulate_batch(
         fine_points: points a tick of the continuous signal (≥ 1; ``simulate``'s 10).
         record: also keep every tick's configuration (``q_ticks``, N·B·4 floats: for checks).
         engine: ``"numpy"`` (every law) or ``"numba"`` (CTC with diagonal gains and K_i = 0,
-            TSM with diagonal K and K_l: :mod:`scara_pin.sim.batched_numba`, the extra
-            ``fast``); the two agree to rounding.
+            TSM with diagonal K and K_l, every ITSM: :mod:`scara_pin.sim.batched_numba`, the
+            extra ``fast``); the two agree to rounding (ITSM: to its solver's tolerance).
 
     Returns:
         A :class:`BatchResult`.

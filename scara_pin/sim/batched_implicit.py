@@ -29,8 +29,6 @@ it as that plant's divergence ("implicit step did not converge") and the others 
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ..control.implicit_sliding import ImplicitTerminalSlidingController
@@ -38,9 +36,6 @@ from ..control.implicit_step import solve_unchecked
 from ..exceptions import ImplicitSolverError, InvalidInputError
 from ..model.scara_regressor import regressor
 from .batched_dynamics import batch_regressor, mass_matrix
-
-if TYPE_CHECKING:
-    from .batched_control import BatchedTerminalSliding
 
 
 class BatchedImplicitSliding:
@@ -51,8 +46,9 @@ class BatchedImplicitSliding:
 
     Args:
         controller: the single-run ITSM whose gains, solver settings and nominal model are used.
-        surface: the batched explicit TSM of the controller's surface (K, Λ, α, p, ε; ρ = 0),
-            whose ε band this law uses; ``batched_controller`` builds it.
+        surface: the :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding` of the
+            controller's surface (K, Λ, α, p, ε; ρ = 0), whose ε band this law uses;
+            ``batched_controller`` builds it (this module cannot import that one: it imports this).
 
     Attributes:
         name: the controller's name ("ITSM", "ITSM-tuned", …).
@@ -65,7 +61,7 @@ class BatchedImplicitSliding:
         unconverged: the last tick's plants whose step did not converge, (B,) bool.
     """
 
-    def __init__(self, controller: ImplicitTerminalSlidingController, surface: BatchedTerminalSliding) -> None:
+    def __init__(self, controller: ImplicitTerminalSlidingController, surface: object) -> None:
         c = controller
         if c.regressor is not None and c.regressor is not regressor:
             raise InvalidInputError("controller", c.regressor, "an ITSM on scara_regressor.regressor (the closed form)")
@@ -108,8 +104,11 @@ class BatchedImplicitSliding:
         """τ = Y θ0 + M̂ (σ − s_k)/T, (4, B) [N·m | N]; NaN where the step did not converge.
 
         Args:
-            q, v: measured q (4, B) [rad | m], q̇ (4, B) [rad/s | m/s].
-            q_d, v_d, a_d: the reference (4, 1) or (4, B).
+            q: measured configurations (4, B) [rad | m].
+            v: measured velocities (4, B) [rad/s | m/s].
+            q_d: reference q_d (4, 1) or (4, B) [rad | m].
+            v_d: reference q̇_d, as q_d [rad/s | m/s].
+            a_d: reference q̈_d, as q_d [rad/s² | m/s²].
         """
         s, v_r, a_r = self.references(q, v, q_d, v_d, a_d)
         y = batch_regressor(q, v, v_r, a_r)

@@ -1,4 +1,4 @@
-"""The batched simulator's compiled engine (numba, the optional extra ``fast``): CTC and TSM, plant by plant.
+"""The batched simulator's compiled engine (numba, the optional extra ``fast``): CTC, TSM and ITSM, plant by plant.
 
 Why numba: the numpy engine (:mod:`scara_pin.sim.batched`) runs each operation over B plants
 but makes a temporary array of B floats for each of the several hundred operations of a tick (8
@@ -15,7 +15,10 @@ Taylor polynomials (``_numba_kernels.sincos``, within 1.1e-16 of libm) and fused
 so the two engines agree to rounding (``tests/test_batched.py``), not bit for bit. Laws: CTC
 with diagonal gains and K_i = 0 (the paper's Table 2) and the explicit TSM with diagonal K and
 K_l (the variants of :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`, libm's
-``pow``); anything else runs on the numpy engine.
+``pow``), and the implicit TSM (every variant of
+:class:`~scara_pin.sim.batched_implicit.BatchedImplicitSliding`; its step in
+:mod:`scara_pin.sim._numba_implicit`, a plant whose step does not converge recorded with
+reason 5); anything else runs on the numpy engine.
 
 Numba is imported on the first call of :func:`run_kernel`, which compiles the kernel or loads it
 from numba's disk cache (docs/batched.md gives both times); ``import scara_pin.sim.batched_numba``
@@ -30,6 +33,7 @@ from .._optional import require
 from ..exceptions import InvalidInputError
 from ..model.scara_ik import ScaraKinematics
 from .batched_control import BatchedComputedTorque, BatchedTerminalSliding
+from .batched_implicit import BatchedImplicitSliding
 from .batched_metrics import MetricAccumulator
 
 #: Divergence codes of the kernel, in the order of the reasons of :mod:`scara_pin.sim.batched`.
@@ -39,11 +43,12 @@ REASONS = (
     "non-finite torque",
     "joint beyond its position limit",
     "non-finite plant state",
+    "implicit step did not converge",
 )
 
 
 def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, b) -> tuple:  # noqa: ANN001
-    """Run the compiled kernel, CTC or TSM by ``ints[4]`` (arguments prepared by :func:`run`).
+    """Run the compiled kernel, CTC, TSM or ITSM by ``ints[4]`` (arguments prepared by :func:`run`).
 
     Returns (continuous (W, B) [m], ticks (W, B) [m], max joint error (4, B) [rad | m], final
     state (8, B), divergence time (B,) [s], codes (2, B): reason index of :data:`REASONS`, joint).
@@ -67,6 +72,8 @@ def check_law(law: object, record: bool) -> None:
         raise InvalidInputError("record", record, "False with engine='numba' (the numpy engine records)")
     if isinstance(law, BatchedComputedTorque):
         ok = not law.integrates and _diagonal(law.kp) and _diagonal(law.kv)
+    elif isinstance(law, BatchedImplicitSliding):
+        ok = True  # every variant the numpy engine runs (_numba_implicit)
     else:
         ok = isinstance(law, BatchedTerminalSliding) and _diagonal(law.k) and _diagonal(law.k_linear)
     if not ok:
@@ -88,9 +95,41 @@ def tsm_parameters(law: object) -> tuple:
     return arrays, tuple(map(float, scalars)) + (bool(np.any(law.k_linear != 0)),)
 
 
+def implicit_parameters(law: object) -> tuple:
+    """The implicit TSM's parameters as ``_numba_implicit.implicit_torque`` takes them (dummies for the others).
+
+    (θ̂ of M̂ (11,), T K (4,), T K_l (4, 4), the robust columns' mask (11,), T [s], r, T ρ,
+    tolerance, iteration budget, K_l ≠ 0): T K, T K_l, T ρ the single-run solver's products.
+    """
+    if not isinstance(law, BatchedImplicitSliding):
+        return (np.zeros(11), np.zeros(4), np.zeros((4, 4)), np.ones(11), 1.0, 1.0, 0.0, 0.5, 1, False)
+    mask = np.ones(11)
+    if law.columns is not None:
+        mask[:] = 0.0
+        mask[law.columns] = 1.0
+    dt = float(law.dt)
+    return (
+        law.theta_model[:, 0].copy(), dt * law.k_diag, dt * law.k_linear, mask, dt, float(law.r),
+        dt * law.rho, float(law.tolerance), int(law.max_iterations), bool(np.any(law.k_linear)),
+    )  # fmt: skip
+
+
+def _law_parameters(law: object) -> tuple:
+    """The kernel's ``tsm`` argument: the explicit TSM's arrays and scalars, and the implicit TSM's.
+
+    For the implicit law the explicit part is its surface with K = K_l = 0 and ρ = 0 (the
+    kernel then leaves Y θ0 in τ, with s_k, q̇r, q̈r and Y) and θ0 the controller's.
+    """
+    if not isinstance(law, BatchedImplicitSliding):
+        return (*tsm_parameters(law), implicit_parameters(law))
+    (lam, alpha, _, _, mask, _), scalars = tsm_parameters(law.surface)
+    arrays = (lam, alpha, np.zeros(4), np.zeros(4), mask, law.theta0[:, 0].copy())
+    return arrays, (*scalars[:5], 0.0, *scalars[6:7], False), implicit_parameters(law)
+
+
 def run(
     plants: object,
-    law: BatchedComputedTorque | BatchedTerminalSliding,
+    law: BatchedComputedTorque | BatchedTerminalSliding | BatchedImplicitSliding,
     x: np.ndarray,
     refs: tuple[np.ndarray, ...],
     acc: MetricAccumulator,
@@ -127,7 +166,8 @@ def run(
     geometry = (*map(float, kin.base_xy), *map(float, kin.tool_xy), float(kin.z0), float(kin.d2), float(kin.d3))
     c = np.ascontiguousarray
     frictionless = not (plants.viscous.any() or plants.coulomb.any())
-    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), 0 if ctc else 1)
+    law_code = 0 if ctc else (2 if isinstance(law, BatchedImplicitSliding) else 1)
+    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), law_code)
     return run_kernel(
         (c(plants.theta), c(plants.viscous), c(plants.coulomb)),
         c(x),
@@ -139,6 +179,6 @@ def run(
         acc.weights(),
         ints,
         float(dt),
-        tsm_parameters(law),
+        _law_parameters(law),
         plants.size,
     )
