@@ -33,36 +33,31 @@ import numba as nb
 import numpy as np
 
 from ..control.implicit_step import DIRECT_ITERATIONS, LAMBDA_EVALUATIONS
-from ._numba_newton import EPS, JIT, cholesky_bound, dual_norm, eigh, gradient, newton, objective, quad, sig, solve
+from ._numba_newton import EPS, JIT, dual_norm, eigh, gradient, newton, objective, quad, row_rank, sig, solve
 
 
 @nb.njit(**JIT)
 def workspace_nb():
-    """Scratch of one plant: vectors (24, 4), matrices (14, 4, 4), (11,), (4, 11) and 4 row indices."""
-    return np.zeros((24, 4)), np.zeros((14, 4, 4)), np.zeros(11), np.zeros((4, 11)), np.zeros(4, np.int64)
+    """Scratch of one plant: vectors (24, 4), matrices (14, 4, 4), (11,), (4, 11) and 8 row flags."""
+    return np.zeros((24, 4)), np.zeros((14, 4, 4)), np.zeros(11), np.zeros((4, 11)), np.zeros(8, np.int64)
 
 
 @nb.njit(**JIT)
-def _on_null_set(m, s, tk, r, tkl, has_kl, yreg, v, rank, tol, limit, wv, wm, yts):
-    """implicit_step._on_null_set on N = span(v[:, rank:]): σ_N into wv[14]; (converged, iterations)."""
+def _on_null_set(m, s, tk, r, tkl, has_kl, cls, v, rank, tol, limit, wv, wm, yts):
+    """implicit_step._on_null_set on N = span(v[:, rank:]): σ_N into wv[14]; (converged, iterations).
+
+    ``cls[i] == 1`` marks the rows of Y_c whose coordinates span N when there are d of them (rows
+    that are zero, or orthogonal to the others and below the rank threshold: :func:`row_rank`).
+    """
     n, d = 4, 4 - rank
     out, z = wv[14], wm[2]
     zero_rows = 0
     for i in range(n):
-        empty = True
-        for c in range(11):
-            if yreg[i, c] != 0.0:
-                empty = False
-        if empty:
-            zero_rows += 1
-    if zero_rows == d:  # N spanned by the coordinates of Y's zero rows
+        zero_rows += 1 if cls[i] == 1 else 0
+    if zero_rows == d:  # N spanned by the coordinates of those rows
         col = 0
         for i in range(n):
-            empty = True
-            for c in range(11):
-                if yreg[i, c] != 0.0:
-                    empty = False
-            if empty:
+            if cls[i] == 1:
                 for k in range(n):
                     z[k, col] = 1.0 if k == i else 0.0
                 col += 1
@@ -95,7 +90,7 @@ def _on_null_set(m, s, tk, r, tkl, has_kl, yreg, v, rank, tol, limit, wv, wm, yt
                 mr[a, c], mc[a, c], klr[a, c] = acc_m, acc_m, acc_l
         solve(mc, b, d, sr)
         ok, it, _ = newton(
-            mr, sr, tkr, r, klr, has_kl, yreg, mr, 0.0, tol / math.sqrt(d), 0, limit, yr, False, d, wv, wm, yts
+            mr, sr, tkr, r, klr, has_kl, v, mr, 0.0, tol / math.sqrt(d), 0, limit, yr, False, d, wv, wm, yts
         )
         for i in range(n):
             acc = 0.0
@@ -150,7 +145,7 @@ def _on_null_set(m, s, tk, r, tkl, has_kl, yreg, v, rank, tol, limit, wv, wm, yt
                 acc += z[i, a] * ytr[a]
             step[i] = -acc
             ysig[i] = sig(out[i], r)
-        f0 = objective(m, s, out, ysig, tk, r, tkl, has_kl, yreg, 0.0, n, yts)
+        f0 = objective(m, s, out, ysig, tk, r, tkl, has_kl, v, 0.0, n, yts)
         slope = 0.0
         for i in range(n):
             slope += grad[i] * step[i]
@@ -159,7 +154,7 @@ def _on_null_set(m, s, tk, r, tkl, has_kl, yreg, v, rank, tol, limit, wv, wm, yt
             for i in range(n):
                 trial[i] = out[i] + alpha * step[i]
                 ytr[i] = sig(trial[i], r)
-            f1 = objective(m, s, trial, ytr, tk, r, tkl, has_kl, yreg, 0.0, n, yts)
+            f1 = objective(m, s, trial, ytr, tk, r, tkl, has_kl, v, 0.0, n, yts)
             if f1 <= f0 + 1e-4 * alpha * slope + 8 * EPS * abs(f0):
                 break
             alpha *= 0.5
@@ -265,7 +260,7 @@ def _on_lambda(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, wv, wm, y
 
 
 @nb.njit(**JIT)
-def implicit_step(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tolerance, max_iterations, wv, wm, yts, keep):
+def implicit_step(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tolerance, max_iterations, wv, wm, yts, flags):
     """implicit_step.solve_unchecked for one plant: σ into wv[20]; (converged, iterations).
 
     Newton starts from the last tick's σ (σ_i = 0 coordinates from s_k,i) instead of s_k: the
@@ -273,8 +268,9 @@ def implicit_step(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tolerance, max_ite
     on ±35 % plants under the paper's ITSM; a start at σ = 0 takes 30), so wv[20] must hold the
     plant's last σ on entry (:func:`workspace_nb` starts it at 0).
 
-    The rank of Y_c: its rows that are exactly zero, and :func:`~._numba_newton.cholesky_bound`
-    on the others; only when that cannot decide, the Jacobi eigenvalues of the Gram matrix.
+    The rank of Y_c from its rows (:func:`~._numba_newton.row_rank`: zero rows, rows orthogonal
+    to the others, a Cholesky factor of the rest); only when that cannot decide, from the
+    Jacobi eigenvalues of the Gram matrix. ``flags`` (8,) int: scratch.
     """
     n = 4
     sigma, sv, grad, vmat, work = wv[20], wv[19], wv[21], wm[7], wm[8]
@@ -295,22 +291,17 @@ def implicit_step(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tolerance, max_ite
         return True, 0
     iterations = 0
     if trho > 0:
-        k = 0
-        for i in range(n):
-            for c in range(11):
-                if yreg[i, c] != 0.0:
-                    keep[k] = i
-                    k += 1
-                    break
-        low = wm[12]
-        by_rows = k == 0 or cholesky_bound(gram, keep, k, low, wm[13])
-        if by_rows:
-            rank = k
-        else:
+        cls, keep, low = flags[4:], flags[:4], wm[12]
+        by_rows, k, rank = row_rank(gram, yreg, cls, keep, low, wm[13])
+        if not by_rows:
             work[:, :] = gram
             eigh(work, vmat)
             for i in range(n):
                 sv[i] = math.sqrt(max(work[i, i], 0.0))
+                empty = True
+                for c in range(11):
+                    empty = empty and yreg[i, c] == 0.0
+                cls[i] = 1 if empty else 0
             rank = 0
             if sv[0] > 0:
                 for i in range(n):
@@ -323,13 +314,16 @@ def implicit_step(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tolerance, max_ite
                 sigma_n[:] = 0.0
             else:
                 ok, iterations = _on_null_set(
-                    m, s, tk, r, tkl, has_kl, yreg, vmat, rank, tol, max_iterations, wv, wm, yts
+                    m, s, tk, r, tkl, has_kl, cls, vmat, rank, tol, max_iterations, wv, wm, yts
                 )
                 if not ok:
                     return False, iterations
             gradient(m, s, sigma_n, tk, r, tkl, has_kl, n, grad)
             if by_rows:
                 dual = dual_norm(low, keep, k, grad, wv[22])
+                for i in range(n):
+                    dual += grad[i] * grad[i] / gram[i, i] if cls[i] == 2 else 0.0
+                dual = math.sqrt(dual)
             else:
                 dual = 0.0
                 for a in range(rank):
@@ -341,11 +335,8 @@ def implicit_step(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tolerance, max_ite
             if dual <= trho:
                 residual = 0.0
                 for i in range(n):
-                    if by_rows:  # N: the coordinates of the zero rows
-                        zero = True
-                        for a in range(k):
-                            zero = zero and keep[a] != i
-                        residual = max(residual, abs(grad[i])) if zero else residual
+                    if by_rows:  # N: the coordinates of the rows of class 1
+                        residual = max(residual, abs(grad[i])) if cls[i] == 1 else residual
                         continue
                     acc = 0.0
                     for a in range(rank, n):
@@ -390,7 +381,7 @@ def implicit_torque(mm, s, y, params, tau, work):
         work: :func:`workspace_nb`'s, the plant's own (its last σ in row 20 of the vectors).
     """
     _, tk, tkl, mask, dt, r, trho, tolerance, max_iterations, has_kl = params
-    wv, wm, yts, yc, keep = work
+    wv, wm, yts, yc, flags = work
     m, gram = wm[10], wm[9]
     m11, m12, m13, m22, m23, m33, m44 = mm
     m[0, 0], m[0, 1], m[0, 2], m[0, 3] = m11, m12, m13, 0.0
@@ -406,7 +397,7 @@ def implicit_torque(mm, s, y, params, tau, work):
             for c in range(11):
                 acc += yc[i, c] * yc[j, c]
             gram[i, j] = acc
-    ok, _ = implicit_step(m, s, tk, r, tkl, has_kl, yc, gram, trho, tolerance, max_iterations, wv, wm, yts, keep)
+    ok, _ = implicit_step(m, s, tk, r, tkl, has_kl, yc, gram, trho, tolerance, max_iterations, wv, wm, yts, flags)
     sigma = wv[20]
     for i in range(4):
         acc = 0.0

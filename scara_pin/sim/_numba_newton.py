@@ -4,7 +4,7 @@ The pieces of :mod:`scara_pin.sim._numba_implicit` (which says what the port kee
 differs from :mod:`scara_pin.control.implicit_step`): :func:`newton` is
 ``implicit_step._newton`` in y = sig(σ)^r on the leading n ≤ 4 coordinates of preallocated
 scratch; :func:`eigh` the Gram matrix's eigenvalues by cyclic Jacobi; :func:`solve` Gaussian
-elimination with partial pivoting; :func:`cholesky_bound` the cheap rank test of the usual tick.
+elimination with partial pivoting; :func:`row_rank` (with :func:`cholesky_bound`) the cheap rank test of the usual tick.
 
 Three savings over the single-run loop, the same iterates up to rounding: σ = sig(y)^(1/r) and
 F(σ) are carried from the accepted line-search point instead of recomputed, and dσ/dy =
@@ -245,17 +245,15 @@ def quad(sigma, gram):
 
 
 @nb.njit(**JIT)
-def cholesky_bound(gram, keep, k, low, inv):
+def cholesky_bound(gram, keep, k, low, inv, ref):
     """Whether Y_c's rows ``keep[:k]`` are clearly independent; L (L Lᵀ = their Gram) into ``low``.
 
-    True when the Cholesky factor exists and λ_min ≥ 1/‖L⁻¹‖_F² ≥ 1e-14 trace (``inv`` gets
-    L⁻¹): the singular values' ratio is then above 1e-7, far from the solver's rank threshold
-    1e-12 even with the Gram's rounding (about 1e-16 of its trace), so the rank is k, as the
-    SVD decides it.
+    True when the Cholesky factor exists and λ_min ≥ 1/‖L⁻¹‖_F² ≥ 1e-14 ``ref`` (``ref`` ≥ the
+    Gram's largest eigenvalue; ``inv`` gets L⁻¹): the singular values' ratio is then above 1e-7,
+    far from the solver's rank threshold 1e-12 even with the Gram's rounding (about 1e-16 of
+    its trace), so these rows count fully in the rank, as in the SVD.
     """
-    trace = 0.0
     for a in range(k):
-        trace += gram[keep[a], keep[a]]
         for b in range(a + 1):
             acc = gram[keep[a], keep[b]]
             for c in range(b):
@@ -274,12 +272,57 @@ def cholesky_bound(gram, keep, k, low, inv):
                 acc -= low[a, b] * inv[b, c]
             inv[a, c] = acc / low[a, a]
             frob += inv[a, c] * inv[a, c]
-    return frob * trace <= 1e14
+    return frob * ref <= 1e14
+
+
+@nb.njit(**JIT)
+def row_rank(gram, yreg, cls, keep, low, inv):
+    """The rank of Y_c (4, 11) from its rows, when they decide it as the SVD would: (decided, k, rank).
+
+    Rows are classed in ``cls``: 1, zero, or orthogonal to every other row (a zero off-diagonal
+    Gram entry: joint 4's row on the SCARA) with a norm (its singular value, its left singular
+    vector a coordinate vector) below 1e-12 of the largest singular value; 2, orthogonal and
+    clearly above that; 0, the k others (indices in ``keep``), counted when
+    :func:`cholesky_bound` holds for them. Undecided (False) when a norm is within a factor 2
+    (and the bounds' √k) of the threshold or the Cholesky test fails: the caller then takes
+    the Gram's eigenvalues.
+    """
+    k, trace, alone_max = 0, 0.0, 0.0
+    for i in range(4):
+        zero, alone = True, True
+        for c in range(11):
+            zero = zero and yreg[i, c] == 0.0
+        for j in range(4):
+            alone = alone and (j == i or gram[i, j] == 0.0)
+        if zero:
+            cls[i] = 1
+        elif alone:
+            cls[i] = 2
+            alone_max = max(alone_max, gram[i, i])
+        else:
+            cls[i] = 0
+            keep[k] = i
+            k += 1
+            trace += gram[i, i]
+    lower = max(trace / k if k else 0.0, alone_max)  # bounds on the Gram's largest eigenvalue
+    upper = max(trace, alone_max)
+    rank = 0
+    for i in range(4):
+        if cls[i] == 2:
+            if gram[i, i] <= 0.25e-24 * lower:
+                cls[i] = 1
+            elif gram[i, i] > 4e-24 * upper:
+                rank += 1
+            else:
+                return False, k, 0
+    if k and not cholesky_bound(gram, keep, k, low, inv, upper):
+        return False, k, 0
+    return True, k, rank + k
 
 
 @nb.njit(**JIT)
 def dual_norm(low, keep, k, g, z):
-    """‖L⁻¹ g[keep[:k]]‖ = ‖Y⁺ g‖ for rows ``keep`` of full rank (:func:`cholesky_bound`); z: scratch (4,)."""
+    """‖L⁻¹ g[keep[:k]]‖², the rows of :func:`cholesky_bound`'s part of ‖Y⁺ g‖²; z: scratch (4,)."""
     out = 0.0
     for a in range(k):
         acc = g[keep[a]]
@@ -287,4 +330,4 @@ def dual_norm(low, keep, k, g, z):
             acc -= low[a, b] * z[b]
         z[a] = acc / low[a, a]
         out += z[a] * z[a]
-    return math.sqrt(out)
+    return out
