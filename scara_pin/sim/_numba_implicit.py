@@ -49,7 +49,8 @@ def _on_null_set(m, s, tk, r, tkl, has_kl, cls, v, rank, tol, limit, wv, wm, yts
     ``cls[i] == 1`` marks the rows of Y_c whose coordinates span N when there are d of them (rows
     that are zero, or orthogonal to the others and below the rank threshold: :func:`row_rank`).
     """
-    n, d = 4, 4 - rank
+    n = s.shape[0]  # 4, not a literal (newton's docstring)
+    d = n - rank
     out, z = wv[14], wm[2]
     zero_rows = 0
     for i in range(n):
@@ -89,8 +90,10 @@ def _on_null_set(m, s, tk, r, tkl, has_kl, cls, v, rank, tol, limit, wv, wm, yts
                             acc_l += z[i, a] * tkl[i, j] * z[j, c]
                 mr[a, c], mc[a, c], klr[a, c] = acc_m, acc_m, acc_l
         solve(mc, b, d, sr)
+        for a in range(d):
+            yr[a] = sig(sr[a], r)
         ok, it, _ = newton(
-            mr, sr, tkr, r, klr, has_kl, v, mr, 0.0, tol / math.sqrt(d), 0, limit, yr, False, d, wv, wm, yts
+            mr, sr, tkr, r, klr, has_kl, v, mr, 0.0, tol / math.sqrt(d), d - d, limit, yr, d, wv, wm, yts
         )
         for i in range(n):
             acc = 0.0
@@ -169,15 +172,15 @@ def _on_null_set(m, s, tk, r, tkl, has_kl, cls, v, rank, tol, limit, wv, wm, yts
 
 
 @nb.njit(**JIT)
-def _at_lambda(lam, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, start, use_start, wv, wm, yts):
-    """σ(λ), the smooth minimiser of f + ½ λ σᵀ Y Yᵀ σ, into wv[1]; (converged, iterations, h(λ))."""
+def _at_lambda(lam, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, start, wv, wm, yts):
+    """σ(λ), the smooth minimiser of f + ½ λ σᵀ Y Yᵀ σ from y = sig(start)^r, into wv[1]; (converged, its, h(λ))."""
     lm, y = wm[6], wv[11]
-    for i in range(4):
-        for j in range(4):
+    n = s.shape[0]
+    for i in range(n):
+        for j in range(n):
             lm[i, j] = (tkl[i, j] if has_kl else 0.0) + lam * gram[i, j]
-        if use_start:
-            y[i] = sig(start[i], r)
-    ok, it, _ = newton(m, s, tk, r, lm, True, yreg, gram, 0.0, tol, 0, limit, y, use_start, 4, wv, wm, yts)
+        y[i] = sig(start[i], r)
+    ok, it, _ = newton(m, s, tk, r, lm, n > 0, yreg, gram, 0.0, tol, n - n, limit, y, n, wv, wm, yts)
     return ok, it, lam * quad(wv[1], gram) - trho
 
 
@@ -185,7 +188,7 @@ def _at_lambda(lam, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, star
 def _on_lambda(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, wv, wm, yts):
     """implicit_step._on_lambda: σ* through the root of h(λ) = λ ‖Yᵀσ(λ)‖ − T ρ into wv[20]; (converged, its)."""
     sigma, s0, s_lo, s_hi, grad, out = wv[1], wv[8], wv[9], wv[10], wv[12], wv[20]
-    ok, iterations, _ = _at_lambda(0.0, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, s0, False, wv, wm, yts)
+    ok, iterations, _ = _at_lambda(0.0, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, s, wv, wm, yts)
     evaluations = 1
     if not ok:
         return False, iterations
@@ -195,13 +198,13 @@ def _on_lambda(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, wv, wm, y
         out[:] = s0
         return True, iterations
     lo = trho / phi0
-    ok, it, h_lo = _at_lambda(lo, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, s0, True, wv, wm, yts)
+    ok, it, h_lo = _at_lambda(lo, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, s0, wv, wm, yts)
     iterations, evaluations = iterations + it, evaluations + 1
     if not ok:
         return False, iterations
     s_lo[:] = sigma
     hi = 4.0 * lo
-    ok, it, h_hi = _at_lambda(hi, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, s_lo, True, wv, wm, yts)
+    ok, it, h_hi = _at_lambda(hi, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, s_lo, wv, wm, yts)
     iterations, evaluations = iterations + it, evaluations + 1
     if not ok:
         return False, iterations
@@ -212,7 +215,7 @@ def _on_lambda(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, wv, wm, y
         hi *= 4.0
         if evaluations >= LAMBDA_EVALUATIONS:
             return False, iterations
-        ok, it, h_hi = _at_lambda(hi, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, s_lo, True, wv, wm, yts)
+        ok, it, h_hi = _at_lambda(hi, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, s_lo, wv, wm, yts)
         iterations, evaluations = iterations + it, evaluations + 1
         if not ok:
             return False, iterations
@@ -227,12 +230,12 @@ def _on_lambda(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, wv, wm, y
         if evaluations >= LAMBDA_EVALUATIONS:
             return False, iterations
         start = s_lo if abs(h_lo) < abs(h_hi) else s_hi
-        ok, it, h = _at_lambda(lam, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, start, True, wv, wm, yts)
+        ok, it, h = _at_lambda(lam, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, start, wv, wm, yts)
         iterations, evaluations = iterations + it, evaluations + 1
         if not ok:
             return False, iterations
         nb_ = quad(sigma, gram)
-        gradient(m, s, sigma, tk, r, tkl, has_kl, 4, grad)
+        gradient(m, s, sigma, tk, r, tkl, has_kl, s.shape[0], grad)
         residual = 0.0
         for i in range(4):
             if nb_ > 0:
@@ -272,7 +275,7 @@ def implicit_step(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tolerance, max_ite
     to the others, a Cholesky factor of the rest); only when that cannot decide, from the
     Jacobi eigenvalues of the Gram matrix. ``flags`` (8,) int: scratch.
     """
-    n = 4
+    n = s.shape[0]  # 4, not a literal (newton's docstring)
     sigma, sv, grad, vmat, work = wv[20], wv[19], wv[21], wm[7], wm[8]
     scale_m, scale_k, nonzero = 0.0, 0.0, False
     for i in range(n):
@@ -353,14 +356,12 @@ def implicit_step(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tolerance, max_ite
         wv[11, i] = sig(sigma[i] if sigma[i] != 0.0 else s[i], r)
     if trho == 0:
         ok, it, _ = newton(
-            m, s, tk, r, tkl, has_kl, yreg, gram, 0.0, tol, iterations, max_iterations, wv[11], True, n, wv, wm, yts
+            m, s, tk, r, tkl, has_kl, yreg, gram, 0.0, tol, iterations, max_iterations, wv[11], n, wv, wm, yts
         )
         sigma[:] = wv[1]
         return ok, it
     direct = min(max_iterations, iterations + DIRECT_ITERATIONS)
-    ok, it, _ = newton(
-        m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, iterations, direct, wv[11], True, n, wv, wm, yts
-    )
+    ok, it, _ = newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, iterations, direct, wv[11], n, wv, wm, yts)
     if ok:
         sigma[:] = wv[1]
         return True, it

@@ -136,16 +136,15 @@ def objective(m, s, sigma, y, tk, r, tkl, has_kl, yreg, trho, n, yts):
 
 
 @nb.njit(**JIT)
-def newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, start, limit, y, use_y, n, wv, wm, yts):
+def newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, start, limit, y, n, wv, wm, yts):
     """implicit_step._newton: damped Newton in y; σ into wv[1]. Returns (converged, iterations, residual).
 
-    ``y`` (n,) is the start when ``use_y`` (else sig(s_k)^r) and is overwritten.
+    ``y`` (n,) is the start (sig(s_k)^r in the single-run solver) and is overwritten. Callers
+    pass no literal constants (``n``, ``start``, ``has_kl`` from runtime values): numba would
+    compile one specialisation per literal, and compile time is what the kernel is short of.
     """
     sigma, grad, step, trial, dsig, ps, tsig, rhs = wv[1], wv[2], wv[3], wv[4], wv[5], wv[6], wv[7], wv[0]
     hess, jac = wm[0], wm[1]
-    if not use_y:
-        for i in range(n):
-            y[i] = sig(s[i], r)
     inv_r = 1.0 / r
     residual, f0 = math.inf, 0.0
     for i in range(n):

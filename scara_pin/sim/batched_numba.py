@@ -117,14 +117,15 @@ def implicit_parameters(law: object) -> tuple:
 def _law_parameters(law: object) -> tuple:
     """The kernel's ``tsm`` argument: the explicit TSM's arrays and scalars, and the implicit TSM's.
 
-    For the implicit law the explicit part is its surface with K = K_l = 0 and ρ = 0 (the
-    kernel then leaves Y θ0 in τ, with s_k, q̇r, q̈r and Y) and θ0 the controller's.
+    For the implicit law the explicit part is its surface with K = K_l = 0, r = 1 and ρ = 0
+    (the kernel then leaves Y θ0 in τ, with s_k, q̇r, q̈r and Y) and θ0 the controller's.
     """
     if not isinstance(law, BatchedImplicitSliding):
         return (*tsm_parameters(law), implicit_parameters(law))
     (lam, alpha, _, _, mask, _), scalars = tsm_parameters(law.surface)
     arrays = (lam, alpha, np.zeros(4), np.zeros(4), mask, law.theta0[:, 0].copy())
-    return arrays, (*scalars[:5], 0.0, *scalars[6:7], False), implicit_parameters(law)
+    # r = 1 there: the reaching term it would raise to r has K = 0 (a pow a joint saved)
+    return arrays, (scalars[0], 1.0, *scalars[2:5], 0.0, scalars[6], False), implicit_parameters(law)
 
 
 def run(
