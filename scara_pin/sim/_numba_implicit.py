@@ -175,7 +175,7 @@ def _on_null_set(m, s, tk, r, tkl, has_kl, cls, v, rank, tol, limit, wv, wm, yts
 def _at_lambda(lam, m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, start, wv, wm, yts):
     """σ(λ), the smooth minimiser of f + ½ λ σᵀ Y Yᵀ σ from y = sig(start)^r, into wv[1]; (converged, its, h(λ))."""
     lm, y = wm[6], wv[11]
-    n = s.shape[0]
+    n = 4  # as in implicit_step
     for i in range(n):
         for j in range(n):
             lm[i, j] = (tkl[i, j] if has_kl else 0.0) + lam * gram[i, j]
@@ -235,7 +235,7 @@ def _on_lambda(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, limit, wv, wm, y
         if not ok:
             return False, iterations
         nb_ = quad(sigma, gram)
-        gradient(m, s, sigma, tk, r, tkl, has_kl, s.shape[0], grad)
+        gradient(m, s, sigma, tk, r, tkl, has_kl, 4, grad)
         residual = 0.0
         for i in range(4):
             if nb_ > 0:
@@ -275,7 +275,7 @@ def implicit_step(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tolerance, max_ite
     to the others, a Cholesky factor of the rest); only when that cannot decide, from the
     Jacobi eigenvalues of the Gram matrix. ``flags`` (8,) int: scratch.
     """
-    n = s.shape[0]  # 4, not a literal (newton's docstring)
+    n = 4  # a literal: newton and objective specialised (unrolled) for the 4 joints
     sigma, sv, grad, vmat, work = wv[20], wv[19], wv[21], wm[7], wm[8]
     scale_m, scale_k, nonzero = 0.0, 0.0, False
     for i in range(n):

@@ -22,7 +22,7 @@ from ._numba_implicit import implicit_torque, workspace_nb
 #: The first 16 hex digits of the SHA-256 of the kernel's callees in other files. Numba's disk
 #: cache keys ``run`` on this file's text alone, so a change there must change a line here
 #: (``tests/test_batched_implicit.py`` checks these; ``tools/numba_callees.py`` prints them).
-CALLEES = {"_numba_implicit.py": "c85793edc3bb9b06", "_numba_newton.py": "78b7bdb836812672"}
+CALLEES = {"_numba_implicit.py": "ec85aa8ac76070d8", "_numba_newton.py": "a1c9910033dd68ee"}
 
 d2, d3, g, inv_vs = D2, D3, GRAVITY, 1.0 / VELOCITY_SCALE
 #: LLVM may fuse a·b + c into one FMA (a rounding less; no other fast-math licence: NaN and inf

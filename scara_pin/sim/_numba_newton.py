@@ -139,9 +139,10 @@ def objective(m, s, sigma, y, tk, r, tkl, has_kl, yreg, trho, n, yts):
 def newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, start, limit, y, n, wv, wm, yts):
     """implicit_step._newton: damped Newton in y; σ into wv[1]. Returns (converged, iterations, residual).
 
-    ``y`` (n,) is the start (sig(s_k)^r in the single-run solver) and is overwritten. Callers
-    pass no literal constants (``n``, ``start``, ``has_kl`` from runtime values): numba would
-    compile one specialisation per literal, and compile time is what the kernel is short of.
+    ``y`` (n,) is the start (sig(s_k)^r in the single-run solver) and is overwritten. Numba
+    compiles one specialisation per literal argument: ``start`` and ``has_kl`` come from runtime
+    values, ``n`` is the literal 4 on the full problem (unrolled loops, the speed) and a runtime
+    d on the null set's reduced one: two specialisations.
     """
     sigma, grad, step, trial, dsig, ps, tsig, rhs = wv[1], wv[2], wv[3], wv[4], wv[5], wv[6], wv[7], wv[0]
     hess, jac = wm[0], wm[1]
