@@ -71,3 +71,14 @@ class ZeroTorque:
 def readme_blocks(body: str = "old") -> str:
     """README text holding every generated block of the reproduction, each with ``body``."""
     return "".join(f"{start}\n{body}\n{end}\n" for start, end in README_BLOCKS.values())
+
+
+def paper_circle(robot, duration: float):  # noqa: ANN001, ANN201 - a test helper
+    """The paper's circle for ``robot``: (its reference tabulated over ``duration`` s, q0, v0)."""
+    from scara_pin.control.references import JointReference, TabulatedReference
+    from scara_pin.study.scenarios import initial_state, paper_scenarios
+
+    sc = {s.name: s for s in paper_scenarios()}["circle/main/CTC"]
+    ref = JointReference(robot=robot, path=sc.path, elbow=sc.elbow)
+    q0, v0 = initial_state(robot, sc, ref)
+    return TabulatedReference(ref, duration, sc.dt), q0, v0

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from numerics import paper_circle
 
 from scara_pin.control.computed_torque import ComputedTorqueController
-from scara_pin.control.references import JointReference, TabulatedReference
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.exceptions import InvalidInputError
 from scara_pin.model.perturbations import Payload
@@ -17,7 +17,6 @@ from scara_pin.sim import batched_dynamics as bd
 from scara_pin.sim import metrics, random_plants, scara_plant, simulate
 from scara_pin.sim.batched import BatchPlants, simulate_batch
 from scara_pin.sim.batched_control import BatchedTerminalSliding, batched_controller
-from scara_pin.study.scenarios import initial_state, paper_scenarios
 
 DURATION = 0.3
 WINDOWS = {"transient": (0.0, 0.25), "late": (0.1, 0.3), "point": (0.2, 0.2)}
@@ -26,10 +25,7 @@ WINDOWS = {"transient": (0.0, 0.25), "late": (0.1, 0.3), "point": (0.2, 0.2)}
 @pytest.fixture(scope="module")
 def circle(scara):
     """The paper's circle: its tabulated reference over DURATION and its (offset) initial state."""
-    sc = {s.name: s for s in paper_scenarios()}["circle/main/CTC"]
-    ref = JointReference(robot=scara, path=sc.path, elbow=sc.elbow)
-    q0, v0 = initial_state(scara, sc, ref)
-    return TabulatedReference(ref, DURATION, sc.dt), q0, v0
+    return paper_circle(scara, DURATION)
 
 
 @pytest.fixture(scope="module")

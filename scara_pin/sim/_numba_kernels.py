@@ -206,12 +206,15 @@ def run(
     ints,
     dt,
     tsm,
+    options,
     cont_out,
     tick_out,
     joint_out,
     final_out,
     when_out,
     codes,
+    tau_out,
+    last_out,
 ):
     theta, fv_all, fc_all = plants
     qr, vr, ar = refs
@@ -222,6 +225,7 @@ def run(
     idx, w00, w01, hw10, hw11 = hermite
     substeps, m, check_limits, frictionless, law = ints
     tsm_arrays, tsm_scalars = tsm
+    noise, limit, settle_tol, first, noisy = options
     n, nw = qr.shape[0], fine_lo.shape[0]
     h = dt / substeps
     half_h, sixth_h = 0.5 * h, h / 6.0
@@ -229,7 +233,8 @@ def run(
         th, fv, fc = theta[:, b].copy(), fv_all[:, b].copy(), fc_all[:, b].copy()
         x = x0[:, b].copy()
         xs, k1, k2, k3, k4, scratch = np.empty(8), np.empty(8), np.empty(8), np.empty(8), np.empty(8), np.empty(8)
-        tau, acmd, qj = np.empty(4), np.empty(4), np.empty(4)
+        tau, acmd, qj, xm = np.empty(4), np.empty(4), np.empty(4), np.empty(8)
+        last_above = -1
         y, yts = np.zeros((4, 11)), np.empty(11)
         sv, v_r, a_r = np.empty(4), np.empty(4), np.empty(4)
         nx, nf = np.empty((substeps + 1, 8)), np.empty((substeps + 1, 8))
@@ -243,22 +248,31 @@ def run(
                     break
             if code:
                 break
+            for c in range(8):  # what the law measures
+                xm[c] = x[c] + noise[b, k, c] if noisy else x[c]
             if law == 1:
-                tsm_torque(x, qr[k], vr[k], ar[k], tsm_arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
+                tsm_torque(xm, qr[k], vr[k], ar[k], tsm_arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
             else:
                 for j in range(4):
-                    acmd[j] = ar[k, j] + kv[j] * (vr[k, j] - x[4 + j]) + kp[j] * (qr[k, j] - x[j])
-                mm = inverse(x[:4], x[4:], th0, tau)
+                    acmd[j] = ar[k, j] + kv[j] * (vr[k, j] - xm[4 + j]) + kp[j] * (qr[k, j] - xm[j])
+                mm = inverse(xm[:4], xm[4:], th0, tau)
                 tau[0] += mm[0] * acmd[0] + mm[1] * acmd[1] + mm[2] * acmd[2]
                 tau[1] += mm[1] * acmd[0] + mm[3] * acmd[1] + mm[4] * acmd[2]
                 tau[2] += mm[2] * acmd[0] + mm[4] * acmd[1] + mm[5] * acmd[2]
                 tau[3] += mm[6] * acmd[3]
             for j in range(4):
+                if tau[j] > limit[j]:  # comparisons, not min/max: NaN stays NaN
+                    tau[j] = limit[j]
+                elif tau[j] < -limit[j]:
+                    tau[j] = -limit[j]
                 if not math.isfinite(tau[j]):
                     code, when, joint = 2, t, j
                     break
             if code:
                 break
+            if k >= first:
+                for j in range(4):
+                    tau_out[b, k - first, j] = tau[j]
             last = k == n - 1
             count = 1 if last else m
             if not last:
@@ -313,6 +327,8 @@ def run(
                 dy = by + kd2 * s1 + kd3 * s12 + (ss * ta + cc * tb) - xf[f, 1]
                 dz = z0 + qj[3] - xf[f, 2]
                 err = math.sqrt(dx * dx + dy * dy + dz * dz)
+                if err > settle_tol:
+                    last_above = f
                 for w in range(nw):
                     if fine_lo[w] <= f < fine_hi[w] and err > cont[w]:
                         cont[w] = err
@@ -331,3 +347,8 @@ def run(
             final_out[c, b] = math.nan if code else x[c]
         when_out[b] = when
         codes[0, b], codes[1, b] = code, joint
+        last_out[b] = last_above
+        if code and first < n:
+            for kk in range(n - first):
+                for j in range(4):
+                    tau_out[b, kk, j] = math.nan

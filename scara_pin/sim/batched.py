@@ -22,138 +22,40 @@ result, and the largest |q_j − q_d,j| over the run.
 Divergence is per plant: a joint error beyond ``max_error`` at a tick, a non-finite torque or
 state, or a joint beyond its position limit at a substep's end is recorded for that plant (time,
 joint, reason), its metrics become NaN, and its state is parked on the reference; the others go
-on. Not modelled (use ``simulate``): kicks, torque disturbances, noise, encoders, delays, torque
-limits, hard stops.
+on.
+
+Modelled as ``simulate`` models them: measurement noise, one seeded generator a plant
+(:class:`~scara_pin.sim.batched_plants.BatchNoise`), and torque saturation (``torque_limit``).
+Optional outputs: each plant's settling time (``settle_tolerance``) and the tick torques from a
+time on (``torque_from``, for the chattering metrics). Not modelled (use ``simulate``): kicks,
+torque disturbances, encoders, delays, hard stops.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import real_array
+from .._validation import real_array, real_scalar
 from ..control.references import TabulatedReference, as_reference_point, reference_function
 from ..exceptions import InvalidInputError
-from ..model.friction import VELOCITY_SCALE, friction_parameters
+from ..model.friction import VELOCITY_SCALE
 from ..model.robot import Robot
 from ..model.scara_ik import ScaraKinematics
-from ..model.scara_regressor import COLUMNS
 from . import batched_numba
-from .batched_control import BatchedComputedTorque, BatchedTerminalSliding, batched_controller, nominal_theta
+from .actuators import torque_limit as checked_torque_limit
+from .batched_control import batched_controller, nominal_theta
 from .batched_dynamics import forward_dynamics
 from .batched_metrics import MetricAccumulator, fine_schedule
+from .batched_plants import MAX_BATCH, BatchNoise, BatchPlants, BatchResult
 from .dense import DEFAULT_FINE_POINTS, fine_reference
 from .limits import position_limits
+from .metrics import SETTLED_HOLD
 from .simulator import DEFAULT_SUBSTEPS, _max_error, _positive, _ticks
-
-#: Most plants one batch may hold (a bound on the working arrays, which grow with B).
-MAX_BATCH = 1_000_000
-
-
-@dataclass(frozen=True, slots=True)
-class BatchPlants:
-    """B SCARA plants: base parameters and joint friction, joint-major.
-
-    Attributes:
-        theta: base parameters θ, (11, B), :data:`~scara_pin.model.scara_regressor.COLUMNS`
-            [kg·m² (ZZ*, Ia2, Ia3), kg·m (MX*, MY*), kg (Ia4, M4)].
-        viscous: F_v (4, B) [N·m·s/rad ×3, N·s/m].
-        coulomb: F_c (4, B) [N·m ×3, N] (the law τ_f = F_v q̇ + F_c tanh(q̇/v_s), :mod:`scara_pin.model.friction`).
-    """
-
-    theta: np.ndarray
-    viscous: np.ndarray
-    coulomb: np.ndarray
-
-    @property
-    def size(self) -> int:
-        """B, the number of plants."""
-        return self.theta.shape[1]
-
-    @classmethod
-    def from_arrays(
-        cls, theta: ArrayLike, viscous: ArrayLike | None = None, coulomb: ArrayLike | None = None
-    ) -> BatchPlants:
-        """Plants from per-plant rows: θ (B, 11), F_v and F_c (B, 4) or None (no friction).
-
-        Units as the attributes. Raises InvalidInputError naming the argument for a wrong shape,
-        a non-finite entry, B outside 1 … :data:`MAX_BATCH`, or a negative friction coefficient.
-        """
-        th = _rows("theta", theta, len(COLUMNS))
-        b = th.shape[0]
-        fv = np.zeros((b, 4)) if viscous is None else _rows("viscous", viscous, 4, b)
-        fc = np.zeros((b, 4)) if coulomb is None else _rows("coulomb", coulomb, 4, b)
-        for name, arr in (("viscous", fv), ("coulomb", fc)):
-            if np.any(arr < 0):
-                raise InvalidInputError(name, arr, "friction coefficients ≥ 0")
-        return cls(np.ascontiguousarray(th.T), np.ascontiguousarray(fv.T), np.ascontiguousarray(fc.T))
-
-    @classmethod
-    def from_robots(cls, robots: Sequence[Robot]) -> BatchPlants:
-        """Plants from SCARA Robots (e.g. :func:`~scara_pin.sim.plants.scara_plant`, payload included).
-
-        θ from each robot's ``parameters``, friction from its ``model.damping`` / ``model.friction``.
-        Raises InvalidInputError naming ``robots`` for something that is not a closed-form SCARA.
-        """
-        if isinstance(robots, Robot) or not isinstance(robots, Sequence) or not robots:
-            raise InvalidInputError("robots", robots, "a non-empty sequence of SCARA Robots")
-        rows, frictions = [], []
-        for i, robot in enumerate(robots):
-            if not isinstance(robot, Robot):
-                raise InvalidInputError(f"robots[{i}]", robot, "a SCARA Robot")
-            rows.append(nominal_theta(robot, f"robots[{i}]")[:, 0])
-            frictions.append(friction_parameters(robot))
-        f = np.array(frictions)
-        return cls.from_arrays(np.array(rows), f[:, :4], f[:, 4:])
-
-
-def _rows(name: str, value: object, width: int, count: int | None = None) -> np.ndarray:
-    expected = f"a finite ({'B' if count is None else count}, {width}) array"
-    arr = real_array(name, value, expected)
-    if arr.ndim != 2 or arr.shape[1] != width or (count is not None and arr.shape[0] != count):
-        raise InvalidInputError(name, f"shape {arr.shape}", expected)
-    if not 1 <= arr.shape[0] <= MAX_BATCH:
-        raise InvalidInputError(name, f"{arr.shape[0]} plants", f"1 … {MAX_BATCH} plants")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(name, arr, expected, "non-finite entries")
-    return arr
-
-
-@dataclass(frozen=True, slots=True)
-class BatchResult:
-    """What :func:`simulate_batch` keeps of B runs: metrics and divergences, per plant.
-
-    Attributes:
-        controller: the law's name.
-        windows: the metric windows by name, (start, stop) [s].
-        continuous: by window name, the largest ‖x − x_ref‖ between the ticks, (B,) [m] (NaN: diverged).
-        ticks: the same at the ticks, (B,) [m].
-        max_joint_error: the largest |q_j − q_d,j| over the run between the ticks, (B, 4) [rad | m].
-        diverged: (B,) bool.
-        divergence_time: (B,) [s], NaN where none.
-        divergence_joint: (B,) joint index, −1 where none (or unknown).
-        divergence_reason: (B,) str, "" where none.
-        q_final, v_final: the last tick's state, (B, 4) [rad | m], [rad/s | m/s].
-        q_ticks: with ``record=True`` every tick's configuration, (N, B, 4) [rad | m]; else None.
-    """
-
-    controller: str
-    windows: dict[str, tuple[float, float]]
-    continuous: dict[str, np.ndarray]
-    ticks: dict[str, np.ndarray]
-    max_joint_error: np.ndarray
-    diverged: np.ndarray
-    divergence_time: np.ndarray
-    divergence_joint: np.ndarray
-    divergence_reason: np.ndarray
-    q_final: np.ndarray
-    v_final: np.ndarray
-    q_ticks: np.ndarray | None = None
-
 
 #: The default metric windows [s]: the paper's transient and stationary windows (sim.metrics).
 DEFAULT_WINDOWS = {"transient": (0.0, 0.25), "stationary": (0.5, 3.0)}
@@ -180,6 +82,38 @@ def _state0(name: str, value: ArrayLike | None, default: np.ndarray, b: int) -> 
     return np.ascontiguousarray(arr.T)
 
 
+def _extras(
+    b: int, n: int, ts: np.ndarray, nominal: Robot, options: tuple[object, object, object, object]
+) -> tuple[np.ndarray | None, int | None, float | None, np.ndarray | None]:
+    """The optional paths, checked.
+
+    Returns (noise (B, n, 8) or None, first recorded tick or None, settling tolerance [m] or
+    None, torque limits (4,) [N·m | N] or None).
+    """
+    noise, torque_from, settle_tolerance, torque_limit = options
+    samples = None
+    if noise is not None:
+        if not isinstance(noise, BatchNoise):
+            raise InvalidInputError("noise", noise, "None or a BatchNoise (BatchNoise.from_std)")
+        if noise.size != b:
+            raise InvalidInputError("noise", f"{noise.size} seeds", f"one seed per plant, {b}")
+        samples = noise.samples(n)
+    first = None
+    if torque_from is not None:
+        start = real_scalar("torque_from", torque_from, "a time within the run [s]")
+        inside = np.flatnonzero(ts >= start - 1e-12)
+        if not (math.isfinite(start) and inside.size):
+            raise InvalidInputError("torque_from", torque_from, f"a time within the run [0, {ts[-1]:g}] s")
+        first = int(inside[0])
+    tol = None
+    if settle_tolerance is not None:
+        tol = real_scalar("settle_tolerance", settle_tolerance, "a tolerance > 0 [m]")
+        if not (math.isfinite(tol) and tol > 0):
+            raise InvalidInputError("settle_tolerance", settle_tolerance, "a finite tolerance > 0 [m]")
+    limit = None if torque_limit is None else checked_torque_limit(nominal, torque_limit)
+    return samples, first, tol, limit
+
+
 def simulate_batch(
     plants: BatchPlants,
     controller: object,
@@ -194,6 +128,10 @@ def simulate_batch(
     max_error: float | Sequence[float] = 1.0,
     windows: Mapping[str, tuple[float, float]] = DEFAULT_WINDOWS,
     fine_points: int = DEFAULT_FINE_POINTS,
+    noise: BatchNoise | None = None,
+    torque_limit: object = None,
+    settle_tolerance: float | None = None,
+    torque_from: float | None = None,
     record: bool = False,
     engine: str = "numpy",
 ) -> BatchResult:
@@ -201,8 +139,8 @@ def simulate_batch(
 
     Args:
         plants: the B plants (:class:`BatchPlants`).
-        controller: a single-run CTC or explicit TSM (its batched form,
-            :func:`~scara_pin.sim.batched_control.batched_controller`).
+        controller: a single-run controller with a batched form
+            (:func:`~scara_pin.sim.batched_control.batched_controller`).
         reference: as ``simulate``'s (t [s] → (q_d, q̇_d, q̈_d)), evaluable between the ticks.
         duration: simulated time [s], a whole number ≥ 1 of ``dt``.
         nominal: the SCARA whose kinematics (tool positions) and joint limits the plants share.
@@ -213,17 +151,26 @@ def simulate_batch(
         max_error: bound on |q_i − q_d,i| [rad | m], scalar or (4,), > 0.
         windows: the metric windows by name, (start, stop) [s], each overlapping the run.
         fine_points: points a tick of the continuous signal (≥ 1; ``simulate``'s 10).
+        noise: measurement noise on what the law reads, one seed a plant (:class:`BatchNoise`;
+            plant b's equals ``simulate``'s with ``MeasurementNoise(q_std, v_std, seeds[b])``).
+        torque_limit: None, an (4,) array of limits > 0 [N·m | N], or
+            :attr:`~scara_pin.sim.actuators.TorqueLimit.MODEL` (the nominal's effort limits):
+            the law's torque clipped to ±limit, as ``simulate``'s ``torque_limit``.
+        settle_tolerance: also give each plant's settling time to this tolerance [m]
+            (``settling_time``, :func:`~scara_pin.sim.metrics.settling_time` of the continuous signal).
+        torque_from: also keep the torque of every tick from this time on [s] (``tau_ticks``,
+            N'·B·4 floats: what the chattering metrics read).
         record: also keep every tick's configuration (``q_ticks``, N·B·4 floats: for checks).
-        engine: ``"numpy"`` (every law) or ``"numba"`` (CTC with diagonal gains and K_i = 0,
-            TSM with diagonal K and K_l: :mod:`scara_pin.sim.batched_numba`, the extra
-            ``fast``); the two agree to rounding.
+        engine: ``"numpy"`` (every law) or ``"numba"`` (:mod:`scara_pin.sim.batched_numba`,
+            the extra ``fast``, the laws :func:`~scara_pin.sim.batched_numba.check_law`
+            accepts); the two agree to rounding.
 
     Returns:
         A :class:`BatchResult`.
 
     Raises:
         InvalidInputError: a bad argument, named (as ``simulate``'s checks, plus ``plants``,
-            ``nominal``, ``windows``, ``fine_points``).
+            ``nominal``, ``windows``, ``fine_points``, ``noise``, ``settle_tolerance``, ``torque_from``).
     """
     if not isinstance(plants, BatchPlants):
         raise InvalidInputError("plants", plants, "a BatchPlants (BatchPlants.from_robots or from_arrays)")
@@ -238,6 +185,8 @@ def simulate_batch(
         raise InvalidInputError("substeps", substeps, "an integer ≥ 1")
     if not (isinstance(fine_points, int | np.integer) and not isinstance(fine_points, bool) and fine_points >= 1):
         raise InvalidInputError("fine_points", fine_points, "an integer ≥ 1")
+    if engine not in ("numpy", "numba"):
+        raise InvalidInputError("engine", engine, "'numpy' or 'numba'")
     m = int(fine_points)
     bound = _max_error(max_error, 4)[:, None]
     n = n_steps + 1
@@ -246,16 +195,65 @@ def simulate_batch(
     ts, t_fine = fine_schedule(dt, n, m)
     fq, _, _ = fine_reference(reference, t_fine, 4, 4)
     fq[::m] = qr
-    acc = MetricAccumulator(kin, windows, ts, t_fine, fq, b, m, substeps, dt)
+    samples, first, tol, limit = _extras(b, n, ts, nominal, (noise, torque_from, settle_tolerance, torque_limit))
+    acc = MetricAccumulator(kin, windows, ts, t_fine, fq, b, m, substeps, dt, tol)
     x = np.concatenate((_state0("q0", q0, qr[0], b), _state0("v0", v0, vr[0], b)))
     stops = position_limits(nominal.model)
     lower = None if stops is None else np.array(stops.lower)[:, None]
     upper = None if stops is None else np.array(stops.upper)[:, None]
+    run = _Run(plants, law, (qr, vr, ar), acc, bound, (lower, upper), (substeps, m), dt, samples, first, limit)
     if engine == "numba":
         batched_numba.check_law(law, record)
-        return _run_numba(plants, law, x, (qr, vr, ar), acc, kin, bound, (lower, upper), (substeps, m), dt)
-    if engine != "numpy":
-        raise InvalidInputError("engine", engine, "'numpy' or 'numba'")
+        return _run_numba(run, x, kin)
+    return _run_numpy(run, x, record)
+
+
+class _Run(NamedTuple):
+    """What both engines take: the checked arguments of :func:`simulate_batch`."""
+
+    plants: BatchPlants
+    law: object
+    refs: tuple[np.ndarray, np.ndarray, np.ndarray]
+    acc: MetricAccumulator
+    bound: np.ndarray
+    limits: tuple[np.ndarray | None, np.ndarray | None]
+    steps: tuple[int, int]
+    dt: float
+    noise: np.ndarray | None
+    first: int | None
+    torque_limit: np.ndarray | None
+
+
+def _result(run: _Run, alive: np.ndarray, divergence: tuple, x: np.ndarray, **extra: object) -> BatchResult:
+    """The :class:`BatchResult` of either engine; settling times from the accumulator."""
+    acc = run.acc
+    cont, tick, joint = acc.results(alive)
+    when, joint_index, why = divergence
+    return BatchResult(
+        controller=run.law.name,
+        windows=dict(acc.windows),
+        continuous=cont,
+        ticks=tick,
+        max_joint_error=joint,
+        diverged=~alive,
+        divergence_time=when,
+        divergence_joint=joint_index,
+        divergence_reason=why,
+        q_final=np.where(alive[:, None], x[:4].T, np.nan),
+        v_final=np.where(alive[:, None], x[4:].T, np.nan),
+        settling_time=None if acc.tolerance is None else acc.settling(alive, SETTLED_HOLD),
+        **extra,
+    )
+
+
+def _run_numpy(run: _Run, x: np.ndarray, record: bool) -> BatchResult:
+    """:func:`simulate_batch` on the numpy engine: every plant's arithmetic as one array operation."""
+    plants, law, acc, bound, dt = run.plants, run.law, run.acc, run.bound, run.dt
+    qr, vr, ar = run.refs
+    lower, upper = run.limits
+    substeps, _ = run.steps
+    n, b = len(qr), plants.size
+    ts = acc.ts
     th, fv, fc = plants.theta, plants.viscous, plants.coulomb
     frictionless = not (fv.any() or fc.any())
     inv_vs = 1.0 / VELOCITY_SCALE
@@ -288,6 +286,9 @@ def simulate_batch(
         x[4:, new] = vr[k][:, None]
 
     rec = np.empty((n, b, 4)) if record else None
+    taus = None if run.first is None else np.full((n - run.first, b, 4), np.nan)
+    lim = None if run.torque_limit is None else run.torque_limit[:, None]
+    noise = None if run.noise is None else np.ascontiguousarray(np.moveaxis(run.noise, 0, 2))  # (n, 8, B)
     law.reset(b)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         for k in range(n):
@@ -298,11 +299,18 @@ def simulate_batch(
                 fail(beyond.any(axis=0), t, beyond, "joint error beyond max_error", k)
             if rec is not None:
                 rec[k] = x[:4].T
-            tau = law.torque(x[:4], x[4:], qd, vd, ad)
+            if noise is None:
+                tau = law.torque(x[:4], x[4:], qd, vd, ad)
+            else:
+                tau = law.torque(x[:4] + noise[k, :4], x[4:] + noise[k, 4:], qd, vd, ad)
+            if lim is not None:
+                tau = np.minimum(np.maximum(tau, -lim), lim)  # as simulate: NaN stays NaN
             bad_tau = ~np.isfinite(tau)
             if bad_tau.any():
                 fail(bad_tau.any(axis=0), t, bad_tau, "non-finite torque", k)
                 tau[:, ~alive] = 0.0
+            if taus is not None and k >= run.first:
+                taus[k - run.first] = np.where(alive, tau, np.nan).T
             if k == n - 1:
                 acc.last(x[:4])
                 break
@@ -323,52 +331,27 @@ def simulate_batch(
                 fail(bad_x.any(axis=0), t + dt, bad_x[:4] | bad_x[4:], "non-finite plant state", k)
             nodes_x[substeps], nodes_f[substeps] = x, deriv(x, tau)
             acc.tick(k, nodes_x, nodes_f)
-    cont, tick, joint = acc.results(alive)
-    return BatchResult(
-        controller=law.name,
-        windows=dict(acc.windows),
-        continuous=cont,
-        ticks=tick,
-        max_joint_error=joint,
-        diverged=~alive,
-        divergence_time=div_t,
-        divergence_joint=div_j,
-        divergence_reason=div_why.astype(str),
-        q_final=np.where(alive[:, None], x[:4].T, np.nan),
-        v_final=np.where(alive[:, None], x[4:].T, np.nan),
-        q_ticks=rec,
-    )
+    if taus is not None:
+        taus[:, ~alive] = np.nan
+    return _result(run, alive, (div_t, div_j, div_why.astype(str)), x, q_ticks=rec, tau_ticks=taus)
 
 
-def _run_numba(
-    plants: BatchPlants,
-    law: BatchedComputedTorque | BatchedTerminalSliding,
-    x: np.ndarray,
-    refs: tuple[np.ndarray, ...],
-    acc: MetricAccumulator,
-    kin: ScaraKinematics,
-    bound: np.ndarray,
-    limits: tuple[np.ndarray | None, np.ndarray | None],
-    steps: tuple[int, int],
-    dt: float,
-) -> BatchResult:
+def _run_numba(run: _Run, x: np.ndarray, kin: ScaraKinematics) -> BatchResult:
     """:func:`simulate_batch` on the compiled engine (:mod:`scara_pin.sim.batched_numba`)."""
-    c = np.ascontiguousarray
-    cont, tick, joint, final, when, codes = batched_numba.run(plants, law, x, refs, acc, kin, bound, limits, steps, dt)
-    names = list(acc.windows)
-    return BatchResult(
-        controller=law.name,
-        windows=dict(acc.windows),
-        continuous={k: cont[i] for i, k in enumerate(names)},
-        ticks={k: tick[i] for i, k in enumerate(names)},
-        max_joint_error=c(joint.T),
-        diverged=codes[0] > 0,
-        divergence_time=when,
-        divergence_joint=codes[1],
-        divergence_reason=np.array(batched_numba.REASONS, dtype=str)[codes[0]],
-        q_final=c(final[:4].T),
-        v_final=c(final[4:].T),
+    extras = (run.noise, run.first, run.acc.tolerance, run.torque_limit)
+    outputs = batched_numba.run(
+        run.plants, run.law, x, run.refs, run.acc, kin, run.bound, run.limits, run.steps, run.dt, extras
     )
+    cont, tick, joint, final, when, codes, taus, last_above = outputs
+    acc = run.acc
+    for i, name in enumerate(acc.windows):
+        acc.cont[name], acc.tick_max[name] = cont[i], tick[i]
+    acc.joint = joint
+    acc.last_above = last_above
+    alive = codes[0] == 0
+    why = np.array(batched_numba.REASONS, dtype=str)[codes[0]]
+    extra = {} if taus is None else {"tau_ticks": np.moveaxis(taus, 1, 0)}
+    return _result(run, alive, (when, codes[1], why), final, **extra)
 
 
-__all__ = ["BatchPlants", "BatchResult", "simulate_batch"]
+__all__ = ["MAX_BATCH", "BatchNoise", "BatchPlants", "BatchResult", "simulate_batch"]

@@ -68,6 +68,7 @@ class MetricAccumulator:
         ts: tick times (n,) [s]; t_fine: fine times [s] (:func:`fine_schedule`).
         q_ref: the reference at the fine times ((n − 1) m + 1, 4) [rad | m], the ticks' values at j = 0.
         batch: B; m: fine points a tick; substeps: RK4 steps a tick; dt: the period [s].
+        tolerance: the settling tolerance [m] (:meth:`settling`), or None.
     """
 
     def __init__(
@@ -81,8 +82,12 @@ class MetricAccumulator:
         m: int,
         substeps: int,
         dt: float,
+        tolerance: float | None = None,
     ) -> None:
-        self.kin, self.m = kin, m
+        self.kin, self.m, self.ts, self.t_fine = kin, m, ts, t_fine
+        self.tolerance = tolerance
+        #: per plant, the last fine sample whose Cartesian error is above ``tolerance`` (−1: none)
+        self.last_above = np.full(batch, -1, np.int64)
         self.windows = _windows(windows, t_fine)
         self._fine_span = {k: _span(t_fine, *w) for k, w in self.windows.items()}
         self._tick_span = {k: _span(ts, *w) for k, w in self.windows.items()}
@@ -108,6 +113,12 @@ class MetricAccumulator:
         ref = self.x_ref[first : first + count]
         dx, dy, dz = x - ref[:, 0:1], y - ref[:, 1:2], z - ref[:, 2:3]
         err = np.sqrt(dx * dx + dy * dy + dz * dz)
+        if self.tolerance is not None:
+            above = err > self.tolerance
+            seen = above.any(axis=0)
+            if seen.any():
+                last = first + count - 1 - np.argmax(above[::-1], axis=0)
+                self.last_above = np.where(seen, last, self.last_above)
         for name, (lo, hi) in self._fine_span.items():
             a, b = max(lo - first, 0), min(hi - first, count)
             if a < b:
@@ -143,6 +154,22 @@ class MetricAccumulator:
         """The Hermite weights (substep index, w00, w01, h·w10, h·w11), each (m,): the products of :meth:`tick`."""
         w00, w01, w10, w11 = (w[:, 0, 0] for w in self.w)
         return self.index.astype(np.int64), w00.copy(), w01.copy(), self.h * w10, self.h * w11
+
+    def settling(self, alive: np.ndarray, hold: float) -> np.ndarray:
+        """Each plant's settling time to ``tolerance`` [s], (B,).
+
+        inf when the error is above it within ``hold`` [s] of the end, NaN where a plant is not
+        ``alive`` (:func:`~scara_pin.sim.metrics.settling_time`).
+        """
+        t = self.t_fine
+        last = self.last_above
+        out = np.full(last.shape, float(t[0]))
+        seen = last >= 0
+        nxt = np.minimum(last + 1, len(t) - 1)
+        never = seen & ((last == len(t) - 1) | (t[nxt] > t[-1] - hold + 1e-12))
+        out[seen] = t[nxt[seen]]
+        out[never] = math.inf
+        return np.where(alive, out, np.nan)
 
     def results(self, alive: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
         """(continuous maxima, tick maxima, max |q − q_d| (B, 4)), NaN where a plant is not ``alive``."""

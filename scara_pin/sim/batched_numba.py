@@ -24,6 +24,8 @@ needs no numba.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .._optional import require
@@ -42,19 +44,34 @@ REASONS = (
 )
 
 
-def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, b) -> tuple:  # noqa: ANN001
+def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, extras, b) -> tuple:  # noqa: ANN001
     """Run the compiled kernel, CTC or TSM by ``ints[4]`` (arguments prepared by :func:`run`).
 
     Returns (continuous (W, B) [m], ticks (W, B) [m], max joint error (4, B) [rad | m], final
-    state (8, B), divergence time (B,) [s], codes (2, B): reason index of :data:`REASONS`, joint).
+    state (8, B), divergence time (B,) [s], codes (2, B): reason index of :data:`REASONS`, joint,
+    the tick torques (B, N', 4) [N·m | N] or None, the last fine sample above the settling
+    tolerance (B,), −1 for none).
     """
     require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
     kernels = require("scara_pin.sim._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
     nw = len(spans[0])
+    noise, first, tolerance, limit = extras
+    n = len(refs[0])
     out = (np.empty((nw, b)), np.empty((nw, b)), np.empty((4, b)), np.empty((8, b)), np.empty(b))
     codes = np.zeros((2, b), np.int64)
-    kernels.run(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, *out, codes)
-    return (*out, codes)
+    taus = np.empty((b, n - first, 4)) if first is not None else np.empty((1, 1, 4))
+    last = np.full(b, -1, np.int64)
+    noisy = noise is not None
+    options = (
+        np.ascontiguousarray(noise) if noisy else np.zeros((1, 1, 8)),
+        np.full(4, np.inf) if limit is None else np.asarray(limit, float).copy(),
+        math.inf if tolerance is None else float(tolerance),
+        n if first is None else int(first),
+        int(noisy),
+    )
+    args = (plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, options)
+    kernels.run(*args, *out, codes, taus, last)
+    return (*out, codes, taus if first is not None else None, last)
 
 
 def _diagonal(gain: np.ndarray) -> bool:
@@ -99,6 +116,7 @@ def run(
     limits: tuple[np.ndarray | None, np.ndarray | None],
     steps: tuple[int, int],
     dt: float,
+    extras: tuple = (None, None, None, None),
 ) -> tuple:
     """:func:`~scara_pin.sim.batched.simulate_batch`'s run on this engine: the kernel's arguments from its state.
 
@@ -113,6 +131,8 @@ def run(
         limits: the position limits (4, 1) each [rad | m], or Nones.
         steps: (substeps, fine points a tick).
         dt: the period [s].
+        extras: (noise (B, N, 8) or None, first recorded tick or None, settling tolerance [m]
+            or None, torque limits (4,) or None).
 
     Returns:
         As :func:`run_kernel`.
@@ -140,5 +160,6 @@ def run(
         ints,
         float(dt),
         tsm_parameters(law),
+        extras,
         plants.size,
     )
