@@ -10,6 +10,7 @@ import contextlib
 import io
 import math
 
+import numpy as np
 import pytest
 
 pytest.importorskip("distributed")
@@ -18,7 +19,7 @@ pytest.importorskip("pyarrow")
 from scara_pin import cli
 from scara_pin._outputs import verify
 from scara_pin.exceptions import InvalidInputError, SimulationDivergedError
-from scara_pin.study import robustness, robustness_runs
+from scara_pin.study import robustness, robustness_batched, robustness_runs
 from scara_pin.study.robustness_options import Settings
 from scara_pin.study.robustness_runs import PARAMETERS, run_chunk
 
@@ -131,16 +132,72 @@ def test_a_restart_with_other_settings_is_refused_naming_the_setting(baseline, c
     assert info.value.argument == argument and str(out) in str(info.value)
 
 
+@pytest.fixture(scope="module")
+def simulated(tmp_path_factory):
+    """The baseline's study on the ``simulate`` engine."""
+    out = tmp_path_factory.mktemp("simulated")
+    robustness.run_study(out, workers=0, engine="simulate", **STUDY)
+    return out, _rows(out)
+
+
+def test_the_batched_rows_equal_simulates_to_rounding(baseline, simulated):
+    """CTC's rows to 1e-9 relative; the explicit TSM's only where its limit cycle lets them (docs/batched.md)."""
+    pytest.importorskip("numba")
+    (_, batched), (_, simulated_rows) = baseline, simulated
+    assert len(batched) == len(simulated_rows)
+    for a, b in zip(batched, simulated_rows, strict=True):
+        for name in (*robustness_runs.COLUMNS[:6], *(f"frac_{p}" for p in PARAMETERS), "payload_kg", "noise_seed"):
+            assert a[name] == b[name], name
+        assert a["status"] == b["status"] == "ok"
+        if a["controller"] != "CTC":
+            continue
+        for name in robustness_runs.METRICS:
+            if b[name] == "nan":
+                assert a[name] == "nan", name
+            else:
+                assert a[name] == pytest.approx(b[name], rel=1e-9, abs=1e-15), name
+
+
+def test_the_numpy_engine_gives_the_numba_engines_rows(baseline, tmp_path):
+    _, rows = baseline
+    robustness.run_study(tmp_path, workers=0, engine="numpy", **STUDY)
+    for a, b in zip(_rows(tmp_path), rows, strict=True):
+        for name, value in a.items():
+            if isinstance(value, float) and a["controller"] == "CTC":
+                assert value == pytest.approx(b[name], rel=1e-10, abs=1e-15), name
+            elif not isinstance(value, float):
+                assert value == b[name], name
+
+
+def test_a_batched_divergence_is_that_plants_rows(monkeypatch, tmp_path):
+    real = robustness_batched.simulate_batch
+    culprit = robustness_runs.noise_seed(Settings(runs=4, seed=7), 1)
+
+    def simulate_batch(plants, controller, reference, *, q0, noise, **options):
+        starts = np.repeat(np.asarray(q0)[None], plants.size, axis=0)
+        starts[list(noise.seeds).index(culprit), 0] += 2.0  # run 1 starts beyond max_error
+        return real(plants, controller, reference, q0=starts, noise=noise, **options)
+
+    monkeypatch.setattr(robustness_batched, "simulate_batch", simulate_batch)
+    robustness.run_study(tmp_path, workers=0, chunk_size=4, **STUDY)
+    rows = _rows(tmp_path)
+    bad = [r for r in rows if r["status"] != "ok"]
+    assert [(r["run"], r["controller"], r["status"]) for r in bad] == [(1, "CTC", "diverged"), (1, "TSM", "diverged")]
+    assert all("joint error beyond max_error at t = 0 s, joint 0" in r["error"] for r in bad)
+    assert all(r["stationary_error_m"] == r["settling_time_s"] == r["effort"] == "nan" for r in bad)
+    assert all(r["transient_error_m"] != "nan" for r in rows if r["status"] == "ok")
+
+
 def test_a_diverging_plant_is_a_row_not_the_end_of_the_study(monkeypatch, tmp_path):
     real = robustness_runs.run_scenario
 
-    def run_scenario(scenario, nominal, *, controller, plant, noise):
+    def run_scenario(scenario, nominal, *, controller, plant, noise, torque_limit):
         if scenario.controller == "TSM" and noise.seed == robustness_runs.noise_seed(Settings(runs=4, seed=7), 1):
             raise SimulationDivergedError(0.2, 1, 3.0, "error beyond max_error")
-        return real(scenario, nominal, controller=controller, plant=plant, noise=noise)
+        return real(scenario, nominal, controller=controller, plant=plant, noise=noise, torque_limit=torque_limit)
 
     monkeypatch.setattr(robustness_runs, "run_scenario", run_scenario)
-    robustness.run_study(tmp_path, workers=0, **STUDY)
+    robustness.run_study(tmp_path, workers=0, engine="simulate", **STUDY)
     rows = _rows(tmp_path)
     bad = [r for r in rows if r["status"] != "ok"]
     assert [(r["run"], r["controller"], r["status"]) for r in bad] == [(1, "TSM", "diverged")]
@@ -148,8 +205,8 @@ def test_a_diverging_plant_is_a_row_not_the_end_of_the_study(monkeypatch, tmp_pa
     assert verify(tmp_path).ok
 
 
-def test_rerun_gives_the_rows_metrics(baseline):
-    out, rows = baseline
+def test_rerun_gives_the_rows_metrics(simulated):
+    out, rows = simulated
     result = robustness.rerun(out, 3, "tsm")
     settings = robustness.load_settings(out)
     scenario = robustness_runs.with_changes(robustness_runs.base_scenario(settings), controller="TSM")
@@ -173,6 +230,12 @@ def test_rerun_gives_the_rows_metrics(baseline):
         ({"workers": -1}, "workers"),
         ({"seed": -3}, "seed"),
         ({"duration": 0.0}, "duration"),
+        ({"friction": (1.0, 0.5)}, "friction"),
+        ({"friction": (0.0, 11.0)}, "friction"),
+        ({"saturate": 1}, "saturate"),
+        ({"engine": "cuda"}, "engine"),
+        ({"engine": "numba", "scenario": "disturbance"}, "engine"),
+        ({"controllers": ("ctc", "itsm"), "engine": "numba"}, "controller"),
     ],
 )
 def test_bad_options_are_named(tmp_path, change, argument):
@@ -218,6 +281,8 @@ def test_the_command_line_runs_a_study_and_names_bad_options(tmp_path):
         (["--runs", "0"], "--runs"),
         (["--chunk-size", "0"], "--chunk-size"),
         (["--spread", "nan"], "--spread"),
+        (["--friction", "x"], "--friction"),
+        (["--scenario", "disturbance"], "--engine"),
         (["--seed", "7", "--noise", "0", "0"], "noise"),  # a restart with other settings
     ]:
         code, out, err = _cli(args + bad)

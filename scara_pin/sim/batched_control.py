@@ -49,6 +49,34 @@ def _apply(gain: np.ndarray, x: np.ndarray) -> np.ndarray:
     return gain @ x
 
 
+# The contractions of the law over the joints or the columns of Y, as sums of element-wise
+# products in a fixed order: each plant's bits then do not depend on the batch around it (a
+# reduction such as einsum may group its terms by the array's size), so a robustness study's
+# rows do not depend on its chunks.
+def _transpose_times(y: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Yᵀ s, (11, B): Σ_i Y[i, k] s[i], i = 0 … 3 in order."""
+    out = y[0] * s[0]
+    for i in range(1, y.shape[0]):
+        out = out + y[i] * s[i]
+    return out
+
+
+def _squares(x: np.ndarray) -> np.ndarray:
+    """Σ_k x[k]², (B,), k in order."""
+    out = x[0] * x[0]
+    for k in range(1, x.shape[0]):
+        out = out + x[k] * x[k]
+    return out
+
+
+def _times(y: np.ndarray, th: np.ndarray) -> np.ndarray:
+    """Y θ, (4, B): Σ_k Y[:, k] θ[k], k = 0 … 10 in order (θ (11, 1) or (11, B))."""
+    out = y[:, 0] * th[0]
+    for k in range(1, y.shape[1]):
+        out = out + y[:, k] * th[k]
+    return out
+
+
 class BatchedComputedTorque:
     """:class:`~scara_pin.control.computed_torque.ComputedTorqueController` for B plants.
 
@@ -150,13 +178,13 @@ class BatchedTerminalSliding:
         y = batch_regressor(q, v, v_r, a_r)
         th = self.theta0
         if self.rho > 0:
-            yts = np.einsum("ib,ikb->kb", s, y)  # Yᵀs, (11, B)
+            yts = _transpose_times(y, s)  # Yᵀs, (11, B)
             if self.mask is not None:
                 yts = yts * self.mask
-            denom = np.maximum(np.sqrt(np.einsum("kb,kb->b", yts, yts)), self.boundary_layer)
+            denom = np.maximum(np.sqrt(_squares(yts)), self.boundary_layer)
             scale = np.divide(self.rho, denom, out=np.zeros_like(denom), where=denom > 0)
             th = th - yts * scale
-        tau = np.einsum("ikb,kb->ib", y, np.broadcast_to(th, (11, q.shape[1]))) - reach
+        tau = _times(y, th) - reach
         if self._linear:
             tau = tau - _apply(self.k_linear, s)
         return tau

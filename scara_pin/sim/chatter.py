@@ -51,6 +51,10 @@ def torque_total_variation(result: SimulationResult, window: tuple[float, float]
     A step of size c has TV = c; a period-2 cycle ±a has TV = 2a a tick.
     """
     _, tau, _ = _ticks(result, window)
+    return _total_variation(tau)
+
+
+def _total_variation(tau: np.ndarray) -> np.ndarray:
     return np.abs(np.diff(tau, axis=0)).sum(axis=0)
 
 
@@ -71,9 +75,13 @@ def increment_sign_change_rate(
     if not (np.isfinite(thr) and thr >= 0):
         raise InvalidInputError("threshold", threshold, "a finite threshold ≥ 0 [N·m | N]")
     _, tau, _ = _ticks(result, window)
+    return _sign_change_rate(tau, thr)
+
+
+def _sign_change_rate(tau: np.ndarray, thr: float) -> np.ndarray:
     d = np.diff(tau, axis=0)
     if len(d) < 2:
-        return np.zeros(tau.shape[1])
+        return np.zeros(tau.shape[1:])
     big = np.abs(d) > thr
     flips = (d[:-1] * d[1:] < 0) & big[:-1] & big[1:]
     return flips.sum(axis=0) / (len(d) - 1)
@@ -95,6 +103,10 @@ def high_frequency_power_fraction(
     if not (np.isfinite(fc) and fc > 0):
         raise InvalidInputError("cutoff", cutoff, "a finite frequency > 0 [Hz]")
     _, tau, dt = _ticks(result, window)
+    return _power_fraction(tau, dt, fc)
+
+
+def _power_fraction(tau: np.ndarray, dt: float, fc: float) -> np.ndarray:
     f, p = scipy.signal.periodogram(tau, fs=1.0 / dt, detrend="constant", axis=0)
     total = p[f > 0].sum(axis=0)
     high = p[f > fc].sum(axis=0)
@@ -109,6 +121,10 @@ def control_effort(result: SimulationResult, window: tuple[float, float] | None 
     [t_k, t_k + dt), so the integral over [t_first, t_last] is exact).
     """
     _, tau, dt = _ticks(result, window)
+    return _effort(tau, dt)
+
+
+def _effort(tau: np.ndarray, dt: float) -> np.ndarray:
     return (tau[:-1] ** 2).sum(axis=0) * dt
 
 
@@ -116,3 +132,26 @@ def peak_torque(result: SimulationResult, window: tuple[float, float] | None = N
     """Largest |τ_{k,j}| over the window's ticks, (nv,) [N·m | N]."""
     _, tau, _ = _ticks(result, window)
     return np.abs(tau).max(axis=0)
+
+
+def window_ticks(result: SimulationResult, window: tuple[float, float] | None = None) -> tuple[np.ndarray, float]:
+    """(τ of the window's ticks (N, nv) [N·m | N], dt [s]) of a run's tick record (module docstring)."""
+    _, tau, dt = _ticks(result, window)
+    return tau, dt
+
+
+def tick_summary(tau: np.ndarray, dt: float) -> dict[str, np.ndarray]:
+    """Every metric of this module, at the defaults, from tick torques ``tau`` (N, ...) [N·m | N].
+
+    ``tau`` holds the torque of N consecutive ticks along axis 0 (one run's (N, nv), or a batch's
+    (N, B, nv)), ``dt`` the period [s]. Returns ``sign_change_rate``, ``power_above_100_hz``,
+    ``total_variation``, ``effort`` and ``peak_torque``, each of shape ``tau.shape[1:]``: the
+    values the functions above give on a run's ticks (the same arithmetic).
+    """
+    return {
+        "sign_change_rate": _sign_change_rate(tau, INCREMENT_THRESHOLD),
+        "power_above_100_hz": _power_fraction(tau, dt, CUTOFF_FREQUENCY),
+        "total_variation": _total_variation(tau),
+        "effort": _effort(tau, dt),
+        "peak_torque": np.abs(tau).max(axis=0),
+    }

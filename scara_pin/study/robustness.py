@@ -33,6 +33,9 @@ from .. import _outputs
 from .._optional import require
 from ..exceptions import InvalidInputError
 from ..model.scara import load_scara
+from ..sim import batched_numba
+from ..sim.actuators import TorqueLimit
+from ..sim.batched_control import batched_controller
 from ..sim.results import SimulationResult
 from .robustness_options import CONTROLLER_NAMES, Settings
 from .robustness_runs import COLUMNS, METRICS, base_scenario, measurement_noise, run_chunk, run_plant
@@ -141,6 +144,35 @@ def _task(runner: Runner, settings: Settings, runs: list[int]) -> bytes:
     return _parquet(runner(settings, runs))
 
 
+def _worker_task(runner: Runner, settings: Settings, runs: list[int]) -> bytes:
+    """:func:`_task` on a Dask worker: one numba thread, since the workers are the parallelism."""
+    if settings.engine == "numba":
+        require("numba", "fast", purpose="the batched simulator's compiled engine").set_num_threads(1)
+    return _task(runner, settings, runs)
+
+
+def preflight(settings: Settings, nominal: object) -> None:
+    """Refuse, before any task, a controller the settings' engine does not run (named ``engine``).
+
+    Raises:
+        InvalidInputError: argument ``engine`` (a law the engine does not batch), or
+            MissingDependencyError: numba missing for ``engine="numba"``.
+    """
+    if settings.engine == "simulate":
+        return
+    if settings.engine == "numba":
+        require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
+    scenario = base_scenario(settings)
+    for name in settings.controllers:
+        law = batched_controller(make_controller(nominal, with_changes(scenario, controller=name)))
+        if settings.engine == "numba":
+            try:
+                batched_numba.check_law(law, False)
+            except InvalidInputError:
+                expected = f"'numpy' or 'simulate' for controller {name}"
+                raise InvalidInputError("engine", settings.engine, expected, "numba does not run its law") from None
+
+
 def _client(workers: int, scheduler: str | None, timeout: float) -> tuple[Any, Any]:
     """(client, cluster or None): a LocalCluster of ``workers`` processes, or the scheduler's."""
     distributed = require("distributed", STUDY, purpose="the robustness study on Dask")
@@ -175,8 +207,11 @@ def run_study(
     scenario: str = "circle",
     duration: float | None = None,
     seed: int = 0,
-    chunk_size: int = 25,
+    chunk_size: int | None = None,
     max_redraws: int = 100,
+    friction: tuple[float, float] = (0.0, 0.0),
+    saturate: bool = False,
+    engine: str = "numba",
     workers: int = 2,
     scheduler: str | None = None,
     progress: Callable[..., Iterable] | None = None,
@@ -197,8 +232,13 @@ def run_study(
         scenario: ``"circle"``, ``"polyline"`` or ``"disturbance"``.
         duration: simulated time [s] (default the scenario's).
         seed: the study's seed.
-        chunk_size: runs per task and per Parquet file.
+        chunk_size: runs per task and per Parquet file (None: 250 batched, 25 with ``simulate``).
         max_redraws: draws per run before the spread is refused.
+        friction: (low, high) scale of the real SCARA's joint friction, drawn per run.
+        saturate: clip the torque to the drives' effort limits.
+        engine: ``"numba"`` (the batched simulator compiled, the extra ``fast``), ``"numpy"``
+            (batched) or ``"simulate"`` (Pinocchio, run by run); a setting, since the rows of
+            the batched engines equal ``simulate``'s to rounding only.
         workers: local worker processes (0: in this process, without Dask); ignored with
             ``scheduler``.
         scheduler: a Dask scheduler's address (``tcp://host:8786``), or None for a LocalCluster.
@@ -206,8 +246,8 @@ def run_study(
             (e.g. ``tqdm``).
         report: called last as ``report(table, out, written=manifest.add)``, returns the files
             it wrote (:func:`scara_pin.viz.robustness_report.write_report`).
-        runner: what runs one chunk (:func:`~scara_pin.study.robustness_runs.run_chunk`, or a
-            batched kernel with its interface).
+        runner: what runs one chunk (default :func:`~scara_pin.study.robustness_runs.run_chunk`,
+            which runs the settings' ``engine``), or another callable with its interface.
         timeout: seconds to wait for ``scheduler`` [s].
 
     Returns:
@@ -230,6 +270,9 @@ def run_study(
         seed=seed,
         chunk_size=chunk_size,
         max_redraws=max_redraws,
+        friction=friction,
+        saturate=saturate,
+        engine=engine,
     )
     if isinstance(workers, bool) or not isinstance(workers, int) or not 0 <= workers <= MAX_WORKERS:
         raise InvalidInputError("workers", workers, f"an integer in [0, {MAX_WORKERS}]")
@@ -241,6 +284,8 @@ def run_study(
     nominal = load_scara()
     for run in range(min(settings.runs, PREFLIGHT)):
         run_plant(settings, run, nominal)
+    if runner is run_chunk:
+        preflight(settings, nominal)
     directory = Path(out)
     recorded = {"study": STUDY, **settings.as_dict()}
     strict_json.check(recorded, "settings")
@@ -258,7 +303,7 @@ def run_study(
         if client is None:
             done: Iterable = ((c, _task(runner, settings, list(c))) for c in todo)
         else:
-            futures = {client.submit(_task, runner, settings, list(c), pure=False): c for c in todo}
+            futures = {client.submit(_worker_task, runner, settings, list(c), pure=False): c for c in todo}
             done = ((futures[f], f.result()) for f in require("distributed", STUDY).as_completed(futures))
         for chunk, data in progress(done, total=len(todo)) if progress is not None else done:
             manifest.write(chunk_name(chunk), data)
@@ -304,7 +349,9 @@ def rerun(out: str | os.PathLike[str], run: int, controller: str) -> SimulationR
 
     Returns:
         The run's :class:`~scara_pin.sim.results.SimulationResult`;
-        :func:`~scara_pin.study.robustness_runs.score` of it gives the row's metrics.
+        :func:`~scara_pin.study.robustness_runs.score` of it gives the row's metrics: the same
+        numbers for ``engine="simulate"``, the same to rounding for the batched engines
+        (docs/batched.md: 1e-10 rad on the trajectory).
     """
     settings = load_settings(out)
     if isinstance(run, bool) or not isinstance(run, int) or not 0 <= run < settings.runs:
@@ -313,10 +360,12 @@ def rerun(out: str | os.PathLike[str], run: int, controller: str) -> SimulationR
     if name not in settings.controllers:
         raise InvalidInputError("controller", controller, f"one of the study's {list(settings.controllers)}")
     nominal = load_scara()
-    _, _, _, plant = run_plant(settings, run, nominal)
+    plant = run_plant(settings, run, nominal).robot
     sc = with_changes(base_scenario(settings), controller=name)
     noise = measurement_noise(settings, run)
-    return run_scenario(sc, nominal, controller=make_controller(nominal, sc, plant), plant=plant, noise=noise)
+    limit = TorqueLimit.MODEL if settings.saturate else None
+    ctrl = make_controller(nominal, sc, plant)
+    return run_scenario(sc, nominal, controller=ctrl, plant=plant, noise=noise, torque_limit=limit)
 
 
 __all__ = [

@@ -41,6 +41,14 @@ MAX_REDRAWS = 10_000
 MAX_PAYLOAD = 100.0
 #: Longest simulated duration [s].
 MAX_DURATION = 60.0
+#: How the runs are simulated: the batched simulator's compiled engine (the extra ``fast``), its
+#: numpy engine, or ``simulate`` (Pinocchio) run by run. The batched engines agree with
+#: ``simulate`` to rounding (docs/batched.md), not bit for bit, so the engine is a setting.
+ENGINES = ("numba", "numpy", "simulate")
+#: Runs per chunk by engine, when ``chunk_size`` is not given.
+DEFAULT_CHUNK = {"numba": 250, "numpy": 250, "simulate": 25}
+#: Largest friction scale (a multiple of the real SCARA's friction, REAL_VISCOUS and REAL_COULOMB).
+MAX_FRICTION = 10.0
 
 
 def _integer(name: str, value: object, low: int, high: int) -> int:
@@ -74,8 +82,18 @@ class Settings:
         duration: simulated time [s], ≤ :data:`MAX_DURATION`; None: the scenario's (3 s, or
             1 s for the disturbance).
         seed: the study's seed, an integer ≥ 0; run i's draws come from (seed, i) alone.
-        chunk_size: runs per chunk (one Dask task, one Parquet file), 1 … :data:`MAX_CHUNK`.
+        chunk_size: runs per chunk (one Dask task, one Parquet file), 1 … :data:`MAX_CHUNK`;
+            None: :data:`DEFAULT_CHUNK` of the engine (a batched chunk is one batch: large
+            enough that a tick's fixed cost is spread over its plants, small enough for its
+            torque record, 250 × 2,500 ticks × 4 joints × 8 bytes = 20 MB a law).
         max_redraws: draws allowed per run before the spread is refused, 1 … :data:`MAX_REDRAWS`.
+        friction: (low, high): each run's joint friction is the real SCARA's
+            (:data:`~scara_pin.model.friction.REAL_VISCOUS`, :data:`~scara_pin.model.friction.REAL_COULOMB`)
+            times a scale drawn uniformly in [low, high], 0 ≤ low ≤ high ≤ :data:`MAX_FRICTION`
+            ((0, 0): frictionless, the paper's).
+        saturate: clip the torque to the drives' effort limits (the URDF's ``<limit effort>``,
+            300, 100, 20 N·m and 200 N: :attr:`~scara_pin.sim.actuators.TorqueLimit.MODEL`).
+        engine: one of :data:`ENGINES`; the batched ones run no ``disturbance`` scenario (no kicks).
 
     Raises:
         InvalidInputError: a field out of range; the message names it.
@@ -89,18 +107,16 @@ class Settings:
     scenario: str = "circle"
     duration: float | None = None
     seed: int = 0
-    chunk_size: int = 25
+    chunk_size: int | None = None
     max_redraws: int = 100
+    friction: tuple[float, float] = (0.0, 0.0)
+    saturate: bool = False
+    engine: str = "numba"
 
     def __post_init__(self) -> None:
         _integer("runs", self.runs, 1, MAX_RUNS)
         _real("spread", self.spread, "a fraction in [0, 1)", 0.0, 1.0, open_high=True)
-        pair = _pair("payload", self.payload, "a (low, high) mass range in kg, 0 ≤ low ≤ high")
-        for x in pair:
-            _real("payload", x, f"masses in [0, {MAX_PAYLOAD:g}] kg", 0.0, MAX_PAYLOAD)
-        if pair[0] > pair[1]:
-            raise InvalidInputError("payload", self.payload, "a (low, high) mass range in kg with low ≤ high")
-        object.__setattr__(self, "payload", tuple(float(x) for x in pair))
+        self._range("payload", "mass range in kg", f"masses in [0, {MAX_PAYLOAD:g}] kg", MAX_PAYLOAD)
         noise = _pair("noise", self.noise, "(q_std, v_std), each ≥ 0")
         for x in noise:
             _real("noise", x, "standard deviations ≥ 0 and ≤ 1 [rad | rad/s]", 0.0, 1.0)
@@ -123,8 +139,29 @@ class Settings:
                 _real("duration", self.duration, f"a time in (0, {MAX_DURATION:g}] s", 1e-3, MAX_DURATION),
             )
         _integer("seed", self.seed, 0, 2**63 - 1)
+        if self.chunk_size is None:
+            object.__setattr__(self, "chunk_size", DEFAULT_CHUNK.get(self.engine, 25))
         _integer("chunk_size", self.chunk_size, 1, MAX_CHUNK)
         _integer("max_redraws", self.max_redraws, 1, MAX_REDRAWS)
+        self._range("friction", "range of friction scales", f"friction scales in [0, {MAX_FRICTION:g}]", MAX_FRICTION)
+        if not isinstance(self.saturate, bool):
+            raise InvalidInputError("saturate", self.saturate, "True or False")
+        if self.engine not in ENGINES:
+            raise InvalidInputError("engine", self.engine, f"one of {list(ENGINES)}")
+        if self.engine != "simulate" and self.scenario == "disturbance":
+            raise InvalidInputError(
+                "engine", self.engine, "'simulate' for the disturbance scenario", "the batched simulator has no kicks"
+            )
+
+    def _range(self, name: str, what: str, bounds: str, high: float) -> None:
+        """Check and store the (low, high) field ``name``, 0 ≤ low ≤ high ≤ ``high``."""
+        value = getattr(self, name)
+        pair = _pair(name, value, f"a (low, high) {what}, 0 ≤ low ≤ high")
+        for x in pair:
+            _real(name, x, bounds, 0.0, high)
+        if pair[0] > pair[1]:
+            raise InvalidInputError(name, value, f"a (low, high) {what} with low ≤ high")
+        object.__setattr__(self, name, tuple(float(x) for x in pair))
 
     @property
     def chunks(self) -> list[range]:
@@ -142,16 +179,25 @@ def _pair(name: str, value: object, expected: str) -> tuple[object, object]:
     return value[0], value[1]
 
 
-def parse_payload(text: str) -> tuple[float, float]:
-    """``"LO:HI"`` (or one mass ``"M"``) [kg] → (low, high); InvalidInputError naming ``--payload``."""
+def _parse_range(text: str, flag: str, expected: str) -> tuple[float, float]:
     parts = text.split(":")
     try:
         if len(parts) not in (1, 2):
             raise ValueError(text)
         values = [float(p) for p in parts]
     except ValueError:
-        raise InvalidInputError("--payload", text, "a mass range LO:HI in kg, e.g. 0:0.5") from None
+        raise InvalidInputError(flag, text, expected) from None
     return (values[0], values[-1])
+
+
+def parse_payload(text: str) -> tuple[float, float]:
+    """``"LO:HI"`` (or one mass ``"M"``) [kg] → (low, high); InvalidInputError naming ``--payload``."""
+    return _parse_range(text, "--payload", "a mass range LO:HI in kg, e.g. 0:0.5")
+
+
+def parse_friction(text: str) -> tuple[float, float]:
+    """``"LO:HI"`` (or one scale ``"S"``) of the real SCARA's friction → (low, high); errors name ``--friction``."""
+    return _parse_range(text, "--friction", "a scale range LO:HI of the real SCARA's friction, e.g. 0:1")
 
 
 def parse_controllers(text: str) -> tuple[str, ...]:
@@ -176,9 +222,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     a("--out", required=True, help="output directory (a restart with the same one resumes)")
     a("--workers", type=int, default=2, help="local worker processes [2]")
     a("--scheduler", metavar="ADDR", help="a Dask scheduler's address (tcp://host:8786) instead of local workers")
-    a("--chunk-size", type=int, default=25, help="runs per task and per Parquet file [25]")
+    a("--chunk-size", type=int, help="runs per task and per Parquet file [250 batched, 25 with simulate]")
     a("--seed", type=int, default=0, help="the study's seed [0]")
     a("--max-redraws", type=int, default=100, help="draws per run before the spread is refused [100]")
+    a("--friction", default="0:0", metavar="LO:HI", help="friction scale range, × the real SCARA's [0:0]")
+    a("--saturate", action="store_true", help="clip the torque to the drives' effort limits")
+    a("--engine", default="numba", choices=ENGINES, help="numba (batched, compiled), numpy (batched), simulate [numba]")
     a("--quiet", action="store_true", help="no progress bar")
 
 
@@ -198,6 +247,9 @@ def settings_from_args(args: argparse.Namespace) -> Settings:
             seed=args.seed,
             chunk_size=args.chunk_size,
             max_redraws=args.max_redraws,
+            friction=parse_friction(args.friction),
+            saturate=args.saturate,
+            engine=args.engine,
         )
     except InvalidInputError as exc:
         flag = "--" + exc.argument.replace("_", "-")
@@ -206,7 +258,10 @@ def settings_from_args(args: argparse.Namespace) -> Settings:
 
 __all__ = [
     "CONTROLLER_NAMES",
+    "DEFAULT_CHUNK",
+    "ENGINES",
     "MAX_CHUNK",
+    "MAX_FRICTION",
     "MAX_DURATION",
     "MAX_PAYLOAD",
     "MAX_REDRAWS",
@@ -215,6 +270,7 @@ __all__ = [
     "Settings",
     "add_arguments",
     "parse_controllers",
+    "parse_friction",
     "parse_payload",
     "settings_from_args",
 ]

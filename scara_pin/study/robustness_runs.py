@@ -3,7 +3,8 @@
 **Draws.** Run i's d-th draw (d = 0, 1, …) takes a numpy generator seeded with
 ``SeedSequence([seed, i, 0, d])``: eight fractions, each uniform in [−spread, spread], one per
 base parameter of Table 1 (:data:`~scara_pin.model.parameters.TABLE1`), then the payload mass,
-uniform in [low, high] kg. A draw that no rigid SCARA realises
+uniform in [low, high] kg, then the friction scale, uniform in the ``friction`` range (the
+plant's joint friction is the real SCARA's times it). A draw that no rigid SCARA realises
 (:class:`~scara_pin.exceptions.PhysicalConsistencyError`) is redrawn with d + 1, and the row
 records how many draws the run took (``draws``). The noise seed is the first 32-bit word of
 ``SeedSequence([seed, i, 1])``; every controller of a run sees the same plant and the same noise.
@@ -24,14 +25,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import numpy as np
-
-from ..exceptions import InvalidInputError, PhysicalConsistencyError, SimulationDivergedError
-from ..model.parameters import TABLE1
-from ..model.perturbations import Payload, perturb
-from ..model.robot import Robot
-from ..model.scara import load_scara, scara_base_parameters
-from ..sim.disturbances import MeasurementNoise
+from ..exceptions import SimulationDivergedError
+from ..model.scara import load_scara
+from ..sim.actuators import TorqueLimit
 from ..sim.metrics import (
     CORNER_WINDOW,
     STATIONARY_WINDOW,
@@ -43,114 +39,27 @@ from ..sim.metrics import (
     stationary_error,
     transient_error,
 )
-from ..sim.plants import scara_plant
 from ..sim.results import SimulationResult
+from .robustness_batched import run_chunk_batched
+from .robustness_draws import (
+    CHATTER,
+    COLUMNS,
+    METRICS,
+    PARAMETERS,
+    Plant,
+    _within,
+    base_scenario,
+    blank_row,
+    build_plant,
+    draw,
+    head,
+    measurement_noise,
+    noise_seed,
+    run_plant,
+)
 from .robustness_options import Settings
-from .scenarios import Scenario, make_controller, paper_scenarios, run_scenario, with_changes
+from .scenarios import Scenario, make_controller, run_scenario, with_changes
 from .tables import CHATTER_START, RECOVERY_TOLERANCE, SETTLING_TOLERANCE, chattering
-
-#: The base parameters a study perturbs, in the columns' order.
-PARAMETERS = tuple(TABLE1)
-#: The chattering summary's columns: the worst joint's value of each metric of
-#: :func:`~scara_pin.study.tables.chattering`.
-CHATTER = ("sign_change_rate", "power_above_100_hz", "total_variation", "effort", "peak_torque")
-#: The metric columns [m | rad | s | chatter units], NaN where the scenario does not define one.
-METRICS = (
-    "transient_error_m",
-    "stationary_error_m",
-    "stationary_error_ticks_m",
-    "corner_error_m",
-    "peak_to_peak_rad",
-    "settling_time_s",
-    *CHATTER,
-)
-#: Every column of a row, in order (docs/robustness.md).
-COLUMNS = (
-    "seed",
-    "run",
-    "controller",
-    "scenario",
-    "duration_s",
-    "draws",
-    *(f"frac_{p}" for p in PARAMETERS),
-    "payload_kg",
-    "noise_q_std",
-    "noise_v_std",
-    "noise_seed",
-    *METRICS,
-    "status",
-    "error",
-)
-
-
-def base_scenario(settings: Settings) -> Scenario:
-    """The scenario every run of the study runs (its controller replaced per row)."""
-    (scenario,) = [s for s in paper_scenarios() if s.name == f"{settings.scenario}/main/CTC"]
-    if settings.duration is not None:
-        scenario = with_changes(scenario, duration=settings.duration)
-    return scenario
-
-
-def draw(settings: Settings, run: int, attempt: int) -> tuple[dict[str, float], float]:
-    """Run ``run``'s draw number ``attempt``: (fractions by base parameter, payload mass [kg])."""
-    gen = np.random.default_rng(np.random.SeedSequence([settings.seed, run, 0, attempt]))
-    fractions = {p: float(gen.uniform(-settings.spread, settings.spread)) for p in PARAMETERS}
-    low, high = settings.payload
-    return fractions, float(gen.uniform(low, high))
-
-
-def noise_seed(settings: Settings, run: int) -> int:
-    """Run ``run``'s measurement-noise seed (module docstring)."""
-    return int(np.random.SeedSequence([settings.seed, run, 1]).generate_state(1, np.uint32)[0])
-
-
-def measurement_noise(settings: Settings, run: int) -> MeasurementNoise | None:
-    """Run ``run``'s measurement noise (None when both standard deviations are 0)."""
-    if not any(settings.noise):
-        return None
-    return MeasurementNoise(q_std=settings.noise[0], v_std=settings.noise[1], seed=noise_seed(settings, run))
-
-
-def build_plant(nominal: Robot, fractions: dict[str, float], payload: float) -> Robot:
-    """The plant of one draw: the base parameters scaled, a point mass ``payload`` [kg] at the tool."""
-    base = perturb(scara_base_parameters(nominal), fractions)
-    return scara_plant(nominal, base, payload=Payload(mass=payload, radius=0.0) if payload > 0 else None)
-
-
-def _culprit(nominal: Robot, fractions: dict[str, float]) -> str:
-    """The base parameter that alone makes a draw unrealisable, or a description of the combination."""
-    for name, frac in fractions.items():
-        try:
-            build_plant(nominal, {name: frac}, 0.0)
-        except PhysicalConsistencyError:
-            return f"{name} alone at {frac:+.1%} gives no rigid SCARA"
-    return "no single parameter alone, their combination gives no rigid SCARA"
-
-
-def run_plant(settings: Settings, run: int, nominal: Robot) -> tuple[int, dict[str, float], float, Robot]:
-    """Run ``run``'s (draws, fractions, payload [kg], plant), redrawing unrealisable draws.
-
-    Raises:
-        InvalidInputError: ``argument`` ``"spread"``: :attr:`Settings.max_redraws` draws in a
-            row were unrealisable; the detail names the parameter that alone is at fault.
-    """
-    for attempt in range(settings.max_redraws):
-        fractions, payload = draw(settings, run, attempt)
-        try:
-            return attempt + 1, fractions, payload, build_plant(nominal, fractions, payload)
-        except PhysicalConsistencyError:
-            continue
-    raise InvalidInputError(
-        "spread",
-        settings.spread,
-        f"a spread at which each run finds a rigid plant within max_redraws = {settings.max_redraws} draws",
-        f"run {run}: {settings.max_redraws} draws in a row were unrealisable; {_culprit(nominal, fractions)}",
-    )
-
-
-def _within(window: tuple[float, float], duration: float) -> tuple[float, float] | None:
-    """The window cut at the run's end, or None when it starts after it."""
-    return None if window[0] >= duration else (window[0], min(window[1], duration))
 
 
 def score(scenario: Scenario, result: SimulationResult) -> dict[str, float]:
@@ -178,7 +87,10 @@ def score(scenario: Scenario, result: SimulationResult) -> dict[str, float]:
 
 
 def run_chunk(settings: Settings, runs: Sequence[int]) -> list[dict[str, object]]:
-    """The rows of runs ``runs`` (module docstring), one per (run, controller), run by run.
+    """The rows of runs ``runs`` (module docstring), one per (run, controller).
+
+    On the batched simulator (:mod:`scara_pin.study.robustness_batched`) unless the settings'
+    ``engine`` is ``"simulate"``: then run by run, each on ``simulate``.
 
     Args:
         settings: the study's settings.
@@ -187,31 +99,22 @@ def run_chunk(settings: Settings, runs: Sequence[int]) -> list[dict[str, object]
     Returns:
         Rows as dicts with the keys of :data:`COLUMNS`.
     """
+    if settings.engine != "simulate":
+        return run_chunk_batched(settings, runs)
     nominal = load_scara()
     scenario = base_scenario(settings)
+    limit = TorqueLimit.MODEL if settings.saturate else None
     rows = []
     for run in runs:
-        draws, fractions, payload, plant = run_plant(settings, int(run), nominal)
-        seed = noise_seed(settings, int(run))
+        plant = run_plant(settings, int(run), nominal)
         noise = measurement_noise(settings, int(run))
-        head = {
-            "seed": settings.seed,
-            "run": int(run),
-            "scenario": settings.scenario,
-            "duration_s": float(scenario.duration),
-            "draws": draws,
-            **{f"frac_{p}": fractions[p] for p in PARAMETERS},
-            "payload_kg": payload,
-            "noise_q_std": settings.noise[0],
-            "noise_v_std": settings.noise[1],
-            "noise_seed": seed,
-        }
+        first = head(settings, run, plant, scenario.duration)
         for name in settings.controllers:
             sc = with_changes(scenario, controller=name)
-            row = {**head, "controller": name, **dict.fromkeys(METRICS, math.nan), "status": "ok", "error": ""}
+            row = blank_row(first, name)
             try:
-                ctrl = make_controller(nominal, sc, plant)
-                result = run_scenario(sc, nominal, controller=ctrl, plant=plant, noise=noise)
+                ctrl = make_controller(nominal, sc, plant.robot)
+                result = run_scenario(sc, nominal, controller=ctrl, plant=plant.robot, noise=noise, torque_limit=limit)
                 row.update(score(sc, result))
             except SimulationDivergedError as exc:
                 row.update(status="diverged", error=f"{type(exc).__name__}: {exc}")
@@ -226,9 +129,12 @@ __all__ = [
     "COLUMNS",
     "METRICS",
     "PARAMETERS",
+    "Plant",
     "base_scenario",
+    "blank_row",
     "build_plant",
     "draw",
+    "head",
     "measurement_noise",
     "noise_seed",
     "run_chunk",

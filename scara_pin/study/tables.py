@@ -139,13 +139,7 @@ def chattering(result: SimulationResult, start: float = CHATTER_START) -> dict[s
         ``effort`` ∫τ² dt [N²·m²·s | N²·s] and ``peak_torque`` [N·m | N], each one value a joint.
     """
     window = (start, float(result.t[-1]))
-    values = {
-        "sign_change_rate": chatter.increment_sign_change_rate(result, window=window),
-        "power_above_100_hz": chatter.high_frequency_power_fraction(result, window=window),
-        "total_variation": chatter.torque_total_variation(result, window=window),
-        "effort": chatter.control_effort(result, window=window),
-        "peak_torque": chatter.peak_torque(result, window=window),
-    }
+    values = chatter.tick_summary(*chatter.window_ticks(result, window))
     return {name: [float(x) for x in v] for name, v in values.items()}
 
 

@@ -140,7 +140,7 @@ def main_robustness(args: argparse.Namespace) -> int:
         tqdm = require("tqdm", "progress", purpose="scara-pin robustness's progress bar (or pass --quiet)").tqdm
         progress = functools.partial(tqdm, desc="chunks", unit="chunk")
     fields: dict[str, Any] = dict(settings.as_dict())
-    fields["payload"], fields["noise"] = settings.payload, settings.noise
+    fields.update({k: getattr(settings, k) for k in ("payload", "noise", "friction")})
     result = robustness.run_study(
         args.out, workers=args.workers, scheduler=args.scheduler, progress=progress, report=write_report, **fields
     )
