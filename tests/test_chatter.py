@@ -79,3 +79,16 @@ def test_bad_arguments_are_named():
         with pytest.raises(InvalidInputError) as info:
             call()
         assert info.value.argument == name
+
+
+@pytest.mark.parametrize("n", [2, 3, 8, 9, 2500, 2501])
+def test_the_power_fraction_is_scipys_periodogram(n) -> None:
+    """The rfft form equals scipy.signal.periodogram's one-sided density ratio (odd and even lengths)."""
+    import scipy.signal
+
+    gen = np.random.default_rng(n)
+    tau = gen.standard_normal((n, 3)) + np.sin(0.3 * np.arange(n))[:, None] + 5.0
+    f, p = scipy.signal.periodogram(tau, fs=1e3, detrend="constant", axis=0)
+    expected = p[f > 100.0].sum(axis=0) / p[f > 0].sum(axis=0)
+    got = chatter.tick_summary(tau, 1e-3)["power_above_100_hz"]
+    np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-15)

@@ -66,12 +66,11 @@ def _metrics(out: BatchResult, dt: float) -> dict[str, np.ndarray]:
         "peak_to_peak_rad": nan,
         "settling_time_s": out.settling_time,
     }
-    chatter = {name: np.full(b, math.nan) for name in CHATTER}
-    for i in np.flatnonzero(~out.diverged):  # plant by plant: an FFT's bits may depend on the batch
-        summary = tick_summary(np.ascontiguousarray(out.tau_ticks[:, i]), dt)
-        for name in CHATTER:
-            chatter[name][i] = summary[name].max()
-    return {**cols, **chatter}
+    # over the whole batch at once: element-wise, each plant's bits as alone (the rows' chunk
+    # independence, tests/test_robustness.py); a diverged plant's NaN torques stay in its column
+    with np.errstate(invalid="ignore"):
+        summary = tick_summary(out.tau_ticks, dt)
+    return {**cols, **{name: summary[name].max(axis=-1) for name in CHATTER}}
 
 
 def _failure(out: BatchResult, i: int) -> tuple[str, str]:
