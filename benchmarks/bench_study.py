@@ -36,7 +36,8 @@ CONTROLLERS = "ctc,tsm,itsm,atsm"
 def machine() -> str:
     """Date, platform, cores and load average."""
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
-    return f"{datetime.date.today()} · {platform.processor() or platform.machine()} · {os.cpu_count()} cores · load {load}"
+    cpu = platform.processor() or platform.machine()
+    return f"{datetime.date.today()} · {cpu} · {os.cpu_count()} cores · load {load}"
 
 
 def end_to_end(runs: int, controllers: str, duration: float, workers: int, cache: str | None) -> float:
