@@ -1,7 +1,7 @@
 """The robustness study's report: error distributions per controller, the worst plants, the failures.
 
 :func:`write_report` writes ``report.png`` (the empirical CDF of each controller's error between
-the ticks, one curve per controller, log scale) and ``report.md`` (per controller: runs, ok,
+the ticks, and of its torque's total variation, one curve per controller, log scales) and ``report.md`` (per controller: runs, ok,
 failed, median, 90th percentile and worst error; the worst plants with their parameters; every
 failure with its error). It is the ``report`` callback of
 :func:`~scara_pin.study.robustness.run_study`. :func:`main_robustness` is ``scara-pin robustness``.
@@ -32,6 +32,8 @@ if TYPE_CHECKING:
 
 #: How many worst plants and failures the Markdown lists.
 WORST = 10
+#: The chattering column of the figure's right panel.
+CHATTER_COLUMN = "total_variation"
 
 
 def error_column(table: pa.Table) -> str:
@@ -112,8 +114,14 @@ def write_report(table: pa.Table, out: str | Path, *, written: Callable[[Path], 
     Figure = require("matplotlib.figure", "plots", purpose="the robustness report's figure").Figure
     out = Path(out)
     column = error_column(table)
-    fig = Figure(figsize=(7, 4.5), layout="constrained")
-    plot_cdf(table, column, fig.add_subplot(1, 1, 1))
+    fig = Figure(figsize=(11, 4.2), layout="constrained")
+    left, right = fig.subplots(1, 2)
+    plot_cdf(table, column, left)
+    plot_cdf(table, CHATTER_COLUMN, right)
+    left.set_xlabel(f"{column.replace('_', ' ')} (between the ticks)")
+    right.set_xlabel("torque total variation, worst joint, from 0.5 s [N·m | N]")
+    runs = len(set(table.column("run").to_pylist()))
+    fig.suptitle(f"{runs} plants: the error (left) and the chattering (right), empirical CDF per controller")
     paths = [out / "report.png", out / "report.md"]
     savefig(fig, paths[0])
     write_file(paths[1], report_markdown(table, column))
