@@ -17,6 +17,7 @@ import numpy as np
 
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
+from ._numba_adaptive import adapt
 
 d2, d3, g, inv_vs = D2, D3, GRAVITY, 1.0 / VELOCITY_SCALE
 #: LLVM may fuse a·b + c into one FMA (a rounding less; no other fast-math licence: NaN and inf
@@ -206,12 +207,14 @@ def run(
     ints,
     dt,
     tsm,
+    adaptation,
     cont_out,
     tick_out,
     joint_out,
     final_out,
     when_out,
     codes,
+    theta_out,
 ):
     theta, fv_all, fc_all = plants
     qr, vr, ar = refs
@@ -222,6 +225,7 @@ def run(
     idx, w00, w01, hw10, hw11 = hermite
     substeps, m, check_limits, frictionless, law = ints
     tsm_arrays, tsm_scalars = tsm
+    lam, alpha, kd, kl, mask, _ = tsm_arrays
     n, nw = qr.shape[0], fine_lo.shape[0]
     h = dt / substeps
     half_h, sixth_h = 0.5 * h, h / 6.0
@@ -232,6 +236,7 @@ def run(
         tau, acmd, qj = np.empty(4), np.empty(4), np.empty(4)
         y, yts = np.zeros((4, 11)), np.empty(11)
         sv, v_r, a_r = np.empty(4), np.empty(4), np.empty(4)
+        th_hat = tsm_arrays[5].copy()  # θ0, and the ATSM's θ̂ from it
         nx, nf = np.empty((substeps + 1, 8)), np.empty((substeps + 1, 8))
         cont, tick, jmax = np.full(nw, -np.inf), np.full(nw, -np.inf), np.zeros(4)
         code, when, joint = 0, math.nan, -1
@@ -243,8 +248,11 @@ def run(
                     break
             if code:
                 break
-            if law == 1:
-                tsm_torque(x, qr[k], vr[k], ar[k], tsm_arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
+            if law == 1 or law == 3:  # TSM on θ0, ATSM on θ̂ (then its update, _numba_adaptive); one inlined copy
+                arrays = (lam, alpha, kd, kl, mask, th_hat)
+                tsm_torque(x, qr[k], vr[k], ar[k], arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
+                if law == 3:
+                    adapt(sv, y, adaptation, th_hat)
             else:
                 for j in range(4):
                     acmd[j] = ar[k, j] + kv[j] * (vr[k, j] - x[4 + j]) + kp[j] * (qr[k, j] - x[j])
@@ -330,4 +338,7 @@ def run(
         for c in range(8):
             final_out[c, b] = math.nan if code else x[c]
         when_out[b] = when
+        if law == 3:
+            for c in range(11):
+                theta_out[c, b] = math.nan if code else th_hat[c]
         codes[0, b], codes[1, b] = code, joint

@@ -139,6 +139,8 @@ class BatchResult:
         divergence_reason: (B,) str, "" where none.
         q_final, v_final: the last tick's state, (B, 4) [rad | m], [rad/s | m/s].
         q_ticks: with ``record=True`` every tick's configuration, (N, B, 4) [rad | m]; else None.
+        theta_hat: an adaptive law's final estimate θ̂ (after the last tick's update), (B, 11)
+            [units of θ], NaN for a diverged plant; None for the other laws.
     """
 
     controller: str
@@ -153,6 +155,7 @@ class BatchResult:
     q_final: np.ndarray
     v_final: np.ndarray
     q_ticks: np.ndarray | None = None
+    theta_hat: np.ndarray | None = None
 
 
 #: The default metric windows [s]: the paper's transient and stationary windows (sim.metrics).
@@ -201,7 +204,7 @@ def simulate_batch(
 
     Args:
         plants: the B plants (:class:`BatchPlants`).
-        controller: a single-run CTC or explicit TSM (its batched form,
+        controller: a single-run CTC, explicit TSM or adaptive TSM (its batched form,
             :func:`~scara_pin.sim.batched_control.batched_controller`).
         reference: as ``simulate``'s (t [s] → (q_d, q̇_d, q̈_d)), evaluable between the ticks.
         duration: simulated time [s], a whole number ≥ 1 of ``dt``.
@@ -215,7 +218,7 @@ def simulate_batch(
         fine_points: points a tick of the continuous signal (≥ 1; ``simulate``'s 10).
         record: also keep every tick's configuration (``q_ticks``, N·B·4 floats: for checks).
         engine: ``"numpy"`` (every law) or ``"numba"`` (CTC with diagonal gains and K_i = 0,
-            TSM with diagonal K and K_l: :mod:`scara_pin.sim.batched_numba`, the extra
+            TSM and ATSM with diagonal K and K_l: :mod:`scara_pin.sim.batched_numba`, the extra
             ``fast``); the two agree to rounding.
 
     Returns:
@@ -324,6 +327,7 @@ def simulate_batch(
             nodes_x[substeps], nodes_f[substeps] = x, deriv(x, tau)
             acc.tick(k, nodes_x, nodes_f)
     cont, tick, joint = acc.results(alive)
+    law_hat = getattr(law, "theta_hat", None)  # (11, B) of an adaptive law
     return BatchResult(
         controller=law.name,
         windows=dict(acc.windows),
@@ -337,6 +341,7 @@ def simulate_batch(
         q_final=np.where(alive[:, None], x[:4].T, np.nan),
         v_final=np.where(alive[:, None], x[4:].T, np.nan),
         q_ticks=rec,
+        theta_hat=None if law_hat is None else np.where(alive[:, None], law_hat.T, np.nan),
     )
 
 
@@ -354,7 +359,8 @@ def _run_numba(
 ) -> BatchResult:
     """:func:`simulate_batch` on the compiled engine (:mod:`scara_pin.sim.batched_numba`)."""
     c = np.ascontiguousarray
-    cont, tick, joint, final, when, codes = batched_numba.run(plants, law, x, refs, acc, kin, bound, limits, steps, dt)
+    out = batched_numba.run(plants, law, x, refs, acc, kin, bound, limits, steps, dt)
+    cont, tick, joint, final, when, codes, theta_hat = out
     names = list(acc.windows)
     return BatchResult(
         controller=law.name,
@@ -368,6 +374,7 @@ def _run_numba(
         divergence_reason=np.array(batched_numba.REASONS, dtype=str)[codes[0]],
         q_final=c(final[:4].T),
         v_final=c(final[4:].T),
+        theta_hat=None if theta_hat is None else c(theta_hat.T),
     )
 
 

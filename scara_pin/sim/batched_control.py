@@ -10,6 +10,8 @@ arithmetic, on joint-major arrays (4, B) (:mod:`scara_pin.sim.batched_dynamics`)
   φ with its ε band, q̇r, q̈r, s, the batched regressor Y, the robust term and the reaching
   term, with numpy's ``power`` in place of libm's ``pow`` (the last bit may differ: the law
   agrees to rounding, ``tests/test_batched.py`` checks 1e-12 N·m a tick).
+* :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding`: the adaptive TSM, this TSM
+  on a per-plant estimate θ̂ (11, B) with its clipped Slotine–Li update.
 
 The controller's nominal robot must be the SCARA with the nominal arm lengths d2, d3
 (the closed form's geometry). Every method is unchecked: the simulator passes finite float64
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..control.adaptive_sliding import AdaptiveTerminalSlidingController
 from ..control.computed_torque import ComputedTorqueController
 from ..control.terminal_sliding import TerminalSlidingController, _band_coefficients
 from ..exceptions import InvalidInputError
@@ -27,6 +30,7 @@ from ..model.parameters import D2, D3
 from ..model.robot import Robot
 from ..model.scara import scara_geometry
 from ..model.scara_regressor import regressor, theta
+from .batched_adaptive import BatchedAdaptiveSliding
 from .batched_dynamics import batch_regressor, inverse_dynamics
 
 
@@ -136,6 +140,14 @@ class BatchedTerminalSliding:
 
     def torque(self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> np.ndarray:
         """τ = Y θ0 + w − K s^r − K_l s, (4, B) [N·m | N] (Eqs. 11–12), reference (4, 1) or (4, B)."""
+        return self._torque(q, v, q_d, v_d, a_d, self.theta0)[0]
+
+    def _torque(self, q, v, q_d, v_d, a_d, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+        """(τ, Y (4, 11, B)) of :meth:`torque` on the parameters ``th``, (11, 1) or (11, B).
+
+        The law's one implementation, shared with
+        :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding`, which passes its θ̂.
+        """
         e = q - q_d
         ed = v - v_d
         phi, dphi = self._phi(e)
@@ -148,7 +160,6 @@ class BatchedTerminalSliding:
         mag = np.abs(s) if self.r == 1.0 else np.abs(s) ** self.r
         reach = _apply(self.k, np.sign(s) * mag)
         y = batch_regressor(q, v, v_r, a_r)
-        th = self.theta0
         if self.rho > 0:
             yts = np.einsum("ib,ikb->kb", s, y)  # Yᵀs, (11, B)
             if self.mask is not None:
@@ -159,11 +170,11 @@ class BatchedTerminalSliding:
         tau = np.einsum("ikb,kb->ib", y, np.broadcast_to(th, (11, q.shape[1]))) - reach
         if self._linear:
             tau = tau - _apply(self.k_linear, s)
-        return tau
+        return tau, y
 
 
-def batched_controller(controller: object) -> BatchedComputedTorque | BatchedTerminalSliding:
-    """The batched form of a single-run CTC or explicit TSM (module docstring).
+def batched_controller(controller: object) -> BatchedComputedTorque | BatchedTerminalSliding | BatchedAdaptiveSliding:
+    """The batched form of a single-run CTC, explicit TSM or adaptive TSM (module docstring).
 
     Raises:
         InvalidInputError: another controller (named ``controller``), or a nominal robot that is
@@ -174,6 +185,10 @@ def batched_controller(controller: object) -> BatchedComputedTorque | BatchedTer
         return BatchedComputedTorque(controller)
     if type(controller) is TerminalSlidingController:
         return BatchedTerminalSliding(controller)
+    if type(controller) is AdaptiveTerminalSlidingController:  # the TSM part's arithmetic on θ̂ (batched_adaptive)
+        return BatchedAdaptiveSliding(controller, BatchedTerminalSliding(controller))
     raise InvalidInputError(
-        "controller", controller, "a ComputedTorqueController or TerminalSlidingController (the batched laws)"
+        "controller",
+        controller,
+        "a ComputedTorqueController, TerminalSlidingController or AdaptiveTerminalSlidingController (the batched laws)",
     )

@@ -15,7 +15,8 @@ Taylor polynomials (``_numba_kernels.sincos``, within 1.1e-16 of libm) and fused
 so the two engines agree to rounding (``tests/test_batched.py``), not bit for bit. Laws: CTC
 with diagonal gains and K_i = 0 (the paper's Table 2) and the explicit TSM with diagonal K and
 K_l (the variants of :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`, libm's
-``pow``); anything else runs on the numpy engine.
+``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, ``_numba_adaptive``);
+anything else runs on the numpy engine.
 
 Numba is imported on the first call of :func:`run_kernel`, which compiles the kernel or loads it
 from numba's disk cache (docs/batched.md gives both times); ``import scara_pin.sim.batched_numba``
@@ -29,6 +30,7 @@ import numpy as np
 from .._optional import require
 from ..exceptions import InvalidInputError
 from ..model.scara_ik import ScaraKinematics
+from .batched_adaptive import BatchedAdaptiveSliding, adaptation_parameters
 from .batched_control import BatchedComputedTorque, BatchedTerminalSliding
 from .batched_metrics import MetricAccumulator
 
@@ -42,19 +44,24 @@ REASONS = (
 )
 
 
-def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, b) -> tuple:  # noqa: ANN001
-    """Run the compiled kernel, CTC or TSM by ``ints[4]`` (arguments prepared by :func:`run`).
+def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, adaptation, b) -> tuple:  # noqa: ANN001
+    """Run the compiled kernel, CTC, TSM or ATSM by ``ints[4]`` = 0, 1, 3 (arguments prepared by :func:`run`).
 
     Returns (continuous (W, B) [m], ticks (W, B) [m], max joint error (4, B) [rad | m], final
-    state (8, B), divergence time (B,) [s], codes (2, B): reason index of :data:`REASONS`, joint).
+    state (8, B), divergence time (B,) [s], codes (2, B): reason index of :data:`REASONS`, joint,
+    the ATSM's final θ̂ (11, B) or None for another law).
     """
     require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
     kernels = require("scara_pin.sim._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
     nw = len(spans[0])
     out = (np.empty((nw, b)), np.empty((nw, b)), np.empty((4, b)), np.empty((8, b)), np.empty(b))
     codes = np.zeros((2, b), np.int64)
-    kernels.run(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, *out, codes)
-    return (*out, codes)
+    adaptive = ints[4] == 3
+    theta_out = np.empty((11, b if adaptive else 1))
+    kernels.run(
+        plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, adaptation, *out, codes, theta_out
+    )
+    return (*out, codes, theta_out if adaptive else None)
 
 
 def _diagonal(gain: np.ndarray) -> bool:
@@ -65,6 +72,8 @@ def check_law(law: object, record: bool) -> None:
     """InvalidInputError naming ``engine`` (or ``record``) unless the numba engine runs this law."""
     if record:
         raise InvalidInputError("record", record, "False with engine='numba' (the numpy engine records)")
+    if isinstance(law, BatchedAdaptiveSliding):
+        law = law.sliding  # the ATSM runs where its TSM part does
     if isinstance(law, BatchedComputedTorque):
         ok = not law.integrates and _diagonal(law.kp) and _diagonal(law.kv)
     else:
@@ -73,7 +82,7 @@ def check_law(law: object, record: bool) -> None:
         raise InvalidInputError(
             "engine",
             "numba",
-            "'numpy' for this law (numba runs CTC with diagonal gains and K_i = 0, TSM with diagonal K)",
+            "'numpy' for this law (numba runs CTC with diagonal gains and K_i = 0, TSM and ATSM with diagonal K, K_l)",
         )
 
 
@@ -122,12 +131,13 @@ def run(
     lo = np.full(4, -np.inf) if lower is None else lower[:, 0].copy()
     hi = np.full(4, np.inf) if upper is None else upper[:, 0].copy()
     ctc = isinstance(law, BatchedComputedTorque)
+    adaptive = isinstance(law, BatchedAdaptiveSliding)
     kp, kv = (np.diag(law.kp).copy(), np.diag(law.kv).copy()) if ctc else (np.zeros(4), np.zeros(4))
     gains = (kp, kv, law.theta0[:, 0].copy(), bound[:, 0].copy(), lo, hi)
     geometry = (*map(float, kin.base_xy), *map(float, kin.tool_xy), float(kin.z0), float(kin.d2), float(kin.d3))
     c = np.ascontiguousarray
     frictionless = not (plants.viscous.any() or plants.coulomb.any())
-    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), 0 if ctc else 1)
+    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), 0 if ctc else 3 if adaptive else 1)
     return run_kernel(
         (c(plants.theta), c(plants.viscous), c(plants.coulomb)),
         c(x),
@@ -139,6 +149,7 @@ def run(
         acc.weights(),
         ints,
         float(dt),
-        tsm_parameters(law),
+        tsm_parameters(law.sliding if adaptive else law),
+        adaptation_parameters(law),
         plants.size,
     )

@@ -1,0 +1,32 @@
+"""The adaptive TSM's update in the compiled engine (imports numba: load it through :mod:`scara_pin.sim.batched_numba`).
+
+One plant's tick of :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding` in
+``_numba_kernels.run`` (``law == 3``): the kernel calls ``tsm_torque`` with the plant's θ̂ in
+place of θ0 (the TSM's one compiled code path), then :func:`adapt` advances θ̂ in place,
+
+    θ̂_{k+1} = clip(θ̂_k − T Γ Y_kᵀ s_k, θ_min, θ_max)        (Γ diagonal)
+
+from that tick's Y (4, 11) and s (4,). This module imports nothing from ``_numba_kernels``, which
+imports it; so a change here is not seen by numba's disk cache of ``run`` (keyed on the file
+that defines it): touch ``_numba_kernels.py`` too, or delete ``scara_pin/sim/__pycache__``.
+"""
+
+# ruff: noqa: ANN001, ANN202  (numba kernels: numba types the arguments at the call)
+from __future__ import annotations
+
+import numba as nb
+
+#: The fast-math licence of ``_numba_kernels.FAST`` (FMA contraction only), repeated: that
+#: module imports this one.
+FAST = {"contract"}
+
+
+@nb.njit(inline="always", cache=True, fastmath=FAST)
+def adapt(s, y, adaptation, theta_hat):
+    """θ̂ ← clip(θ̂ − step ∘ (Yᵀ s), lower, upper) in place; ``adaptation`` = (step, lower, upper), each (11,)."""
+    step, lower, upper = adaptation
+    for c in range(theta_hat.shape[0]):
+        acc = 0.0
+        for i in range(4):
+            acc += s[i] * y[i, c]
+        theta_hat[c] = min(max(theta_hat[c] - step[c] * acc, lower[c]), upper[c])
