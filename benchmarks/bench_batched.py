@@ -14,7 +14,10 @@ Subjects, each timed in this process, median over interleaved repetitions:
 * ``simulate_batch(engine="numba")`` at B plants (numba's threads: all cores unless
   ``NUMBA_NUM_THREADS`` says otherwise); its compilation or cache load, once, is printed apart;
 * the paper's explicit TSM (ρ = 0.045, the closed-form regressor) on both engines, paper
-  plants (the issue's target for it: ≥ 500,000).
+  plants (the issue's target for it: ≥ 500,000);
+* the study's adaptive TSM (``make_controller``'s ATSM, its defaults) on both engines, paper
+  plants, with its ratio to ``simulate`` of the same controller (target ≥ 500,000), and its
+  agreement with ``simulate`` (trajectories and the final estimate θ̂).
 
 The issue's target: batched CTC ≥ 2,000,000 plant-ticks/s on 2 cores. The machine is shared
 with other jobs; the load average is printed beside the figures.
@@ -23,6 +26,7 @@ with other jobs; the load average is printed beside the figures.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import os
 import platform
@@ -40,10 +44,11 @@ from scara_pin.model.scara import load_real_scara, load_scara
 from scara_pin.model.scara_regressor import regressor, theta
 from scara_pin.sim import metrics, random_plants, scara_plant, simulate
 from scara_pin.sim.batched import BatchPlants, simulate_batch
-from scara_pin.study.scenarios import initial_state, paper_scenarios
+from scara_pin.study.scenarios import initial_state, make_controller, paper_scenarios
 
 TARGET = 2_000_000
 TSM_TARGET = 500_000
+ATSM_TARGET = 500_000
 WINDOWS = {"transient": (0.0, 0.25), "stationary": (0.5, 3.0)}
 
 
@@ -55,11 +60,14 @@ def agreement(nominal, ctrl, table, q0, v0, duration: float, windows: dict) -> N
     options = dict(duration=duration, nominal=nominal, q0=q0, v0=v0, windows=windows)
     slow = simulate_batch(batch, ctrl, table, record=True, **options)
     fast = simulate_batch(batch, ctrl, table, engine="numba", **options)
-    dq = dq_final = dm = dm_fast = 0.0
+    dq = dq_final = dm = dm_fast = dth = 0.0
     for i, plant in enumerate(plants):
         run = simulate(plant, ctrl, table, duration=duration, q0=q0, v0=v0)
         dq = max(dq, np.abs(slow.q_ticks[:, i] - run.q).max())
         dq_final = max(dq_final, np.abs(fast.q_final[i] - run.q[-1]).max())
+        if fast.theta_hat is not None:  # an adaptive law: θ̂ of both engines against the controller's
+            hat = ctrl.theta_hat
+            dth = max(dth, np.abs(slow.theta_hat[i] - hat).max(), np.abs(fast.theta_hat[i] - hat).max())
         for name, w in windows.items():
             for res, signal in ((run.fine, "continuous"), (run, "ticks")):
                 value = metrics.stationary_error(res, w, signal=signal)
@@ -68,8 +76,9 @@ def agreement(nominal, ctrl, table, q0, v0, duration: float, windows: dict) -> N
                 dm = max(dm, abs(got[name][i] - value))
                 dm_fast = max(dm_fast, abs(got_fast[name][i] - value))
     print(
-        f"  agreement with simulate, CTC, 4 plants, {duration:g} s: numpy engine |Δq| ≤ {dq:.1e} rad at every "
-        f"tick, metrics |Δ| ≤ {dm:.1e} m; numba engine |Δq(end)| ≤ {dq_final:.1e} rad, metrics ≤ {dm_fast:.1e} m"
+        f"  agreement with simulate, {ctrl.name}, 4 plants, {duration:g} s: numpy engine |Δq| ≤ {dq:.1e} rad at "
+        f"every tick, metrics |Δ| ≤ {dm:.1e} m; numba engine |Δq(end)| ≤ {dq_final:.1e} rad, metrics ≤ {dm_fast:.1e} m"
+        + ("" if slow.theta_hat is None else f"; final θ̂ of both engines |Δ| ≤ {dth:.1e}")
     )
 
 
@@ -152,6 +161,28 @@ def main() -> None:
         verdict = "PASS" if rate >= TSM_TARGET else "MISS"
         print(
             f"  paper TSM (explicit), engine={engine}: {rate:12,.0f} plant-ticks/s; target ≥ {TSM_TARGET:,}: {verdict}"
+        )
+    atsm = make_controller(nominal, dataclasses.replace(scenario, controller="ATSM"))
+    agreement(nominal, atsm, table, q0, v0, args.duration, windows)
+    rates = {"simulate": [], "numpy": [], "numba": []}
+    for _ in range(repeat):
+        start = time.perf_counter()
+        r = simulate(single, atsm, table, duration=args.duration, q0=q0, v0=v0)
+        for w in windows.values():
+            metrics.stationary_error(r.fine, w)
+        rates["simulate"].append(ticks / (time.perf_counter() - start))
+        for engine in ("numpy", "numba"):
+            start = time.perf_counter()
+            simulate_batch(paper, atsm, table, duration=args.duration, nominal=nominal, q0=q0, v0=v0,
+                           windows=windows, engine=engine)  # fmt: skip
+            rates[engine].append(paper.size * ticks / (time.perf_counter() - start))
+    med = {k: statistics.median(v) for k, v in rates.items()}
+    print(f"  study ATSM (adaptive), paper plants: simulate {med['simulate']:,.0f} plant-ticks/s")
+    for engine in ("numpy", "numba"):
+        verdict = "PASS" if med[engine] >= ATSM_TARGET else "MISS"
+        print(
+            f"    engine={engine:6s} {med[engine]:12,.0f} plant-ticks/s ({med[engine] / med['simulate']:5.1f}× "
+            f"simulate); target ≥ {ATSM_TARGET:,}: {verdict}"
         )
 
 
