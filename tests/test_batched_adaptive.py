@@ -26,7 +26,8 @@ from scara_pin.study.scenarios import initial_state, make_controller, paper_scen
 DURATION = 1.0  # long enough for θ̂ to move by up to ~50 % of θ0 on these plants
 WINDOWS = {"transient": (0.0, 0.25), "late": (0.5, 1.0)}
 # θ̂ integrates a thousand rounded updates: the engines agree with the controller to this
-# relative error (measured: 5e-16 numpy, 1.2e-13 numba), and exactly on the frozen Ia2, Ia3
+# relative error (measured on these plants: 2.2e-15 numpy, 4.1e-15 numba; 1.0e-13 numba on the
+# fourth draw of random_plants(seed=7)), and exactly on the frozen Ia2, Ia3 (θ0 = 0, box {0})
 THETA_RTOL = 1e-12
 
 
