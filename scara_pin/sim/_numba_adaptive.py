@@ -7,8 +7,9 @@ place of θ0 (the TSM's one compiled code path), then :func:`adapt` advances θ�
     θ̂_{k+1} = clip(θ̂_k − T Γ Y_kᵀ s_k, θ_min, θ_max)        (Γ diagonal)
 
 from that tick's Y (4, 11) and s (4,). This module imports nothing from ``_numba_kernels``, which
-imports it; so a change here is not seen by numba's disk cache of ``run`` (keyed on the file
-that defines it): touch ``_numba_kernels.py`` too, or delete ``scara_pin/sim/__pycache__``.
+imports it. Numba's disk cache of ``run`` is keyed on the content (sha256) of
+``_numba_kernels.py`` alone, so a change made only here is not compiled in: delete
+``scara_pin/sim/__pycache__/_numba_kernels.run-*`` after editing this file.
 """
 
 # ruff: noqa: ANN001, ANN202  (numba kernels: numba types the arguments at the call)
