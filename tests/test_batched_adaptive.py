@@ -67,17 +67,16 @@ def single_runs(plants, study_atsm, circle):
     return out
 
 
-def _variants(scara) -> list[AdaptiveTerminalSlidingController]:
-    th0 = theta(scara.parameters)
-    base = dict(regressor=regressor, theta0=th0)
-    return [
-        AdaptiveTerminalSlidingController(scara, **base),
-        AdaptiveTerminalSlidingController(scara, r=PAPER_R, rho=0.05, boundary_layer=1.0, **base),
-        AdaptiveTerminalSlidingController(
-            scara, rho=0.05, robust_columns=("M4", "Ia4"), alpha=3.0, k_linear=2.0, **base
-        ),
-        AdaptiveTerminalSlidingController(scara, gamma=5e-3, bound=0.05, epsilon=0.0, **base),  # the box binds
-    ]
+VARIANTS = (
+    {},  # the study's defaults
+    dict(r=PAPER_R, rho=0.05, boundary_layer=1.0),
+    dict(rho=0.05, robust_columns=("M4", "Ia4"), alpha=3.0, k_linear=2.0),
+    dict(gamma=5e-3, bound=0.05, epsilon=0.0),  # a narrow box that binds, the pure power
+)
+
+
+def _atsm(scara, **options) -> AdaptiveTerminalSlidingController:
+    return AdaptiveTerminalSlidingController(scara, regressor=regressor, theta0=theta(scara.parameters), **options)
 
 
 def test_batched_controller_builds_the_adaptive_law(scara, study_atsm) -> None:
@@ -92,28 +91,25 @@ def test_ticks_equal_the_controller_plant_by_plant(scara) -> None:
     """Torque, s and θ̂ over 6 ticks of random states: B batched plants against B controllers."""
     rng = np.random.default_rng(11)
     b, ticks = 8, 6
-    for ctrl in _variants(scara):
-        law = batched_controller(ctrl)
+    for options in VARIANTS:
+        singles = [_atsm(scara, **options) for _ in range(b)]  # plant i's controller, its own θ̂
+        law = batched_controller(singles[0])
         law.reset(b)
-        hats = np.repeat(ctrl.theta0[:, None], b, axis=1)
         for _ in range(ticks):
             q, v = rng.uniform(-1, 1, (4, b)), rng.uniform(-1, 1, (4, b))
             qd = q + rng.choice([-1.0, 1.0], (4, b)) * 10.0 ** rng.uniform(-6, -1, (4, b))  # in and out of ε
             vd, ad = rng.uniform(-1, 1, (4, b)), rng.uniform(-5, 5, (4, b))
             tau = law.torque(q, v, qd, vd, ad)
-            for i in range(b):  # one controller, its θ̂ set to plant i's before each call
-                ctrl._theta_hat = hats[:, i].copy()
+            for i, ctrl in enumerate(singles):
                 point = ReferencePoint(q=qd[:, i].copy(), v=vd[:, i].copy(), a=ad[:, i].copy())
                 ref = ctrl.compute(0.0, q[:, i].copy(), v[:, i].copy(), point)
                 np.testing.assert_allclose(tau[:, i], ref, rtol=0, atol=1e-12 * max(1.0, np.abs(ref).max()))
                 np.testing.assert_allclose(law.sliding_variable[:, i], ctrl.sliding_variable, rtol=0, atol=1e-12)
                 np.testing.assert_allclose(law.theta_hat[:, i], ctrl.theta_hat, rtol=1e-13, atol=1e-16)
-                hats[:, i] = ctrl.theta_hat
-        moved = np.abs(law.theta_hat - ctrl.theta0[:, None]).max()
-        assert moved > 1e-6  # the estimates moved: the update is exercised, not just θ0 carried along
-        at_bound = (law.theta_hat == law.lower) | (law.theta_hat == law.upper)
-        if ctrl.gamma[0, 0] == 5e-3:
-            assert at_bound[:9].any()  # the narrow box clips (Ia2, Ia3 are always at their bound {0})
+        theta0 = singles[0].theta0[:, None]
+        assert np.abs(law.theta_hat - theta0).max() > 1e-6  # the update is exercised, not θ0 carried along
+        if "bound" in options:  # the narrow box clips (beyond Ia2, Ia3, whose box is always {0})
+            assert np.delete((law.theta_hat == law.lower) | (law.theta_hat == law.upper), [7, 8], axis=0).any()
 
 
 def test_numpy_engine_trajectories_equal_simulate(scara, circle, plants, study_atsm, single_runs) -> None:
@@ -163,7 +159,7 @@ def test_numba_variants_equal_the_numpy_engine(scara, circle, plants) -> None:
     table, q0, v0, _ = circle
     batch = BatchPlants.from_robots(plants)
     options = dict(duration=0.1, nominal=scara, q0=q0, v0=v0, windows={"all": (0.0, 0.1)})
-    for ctrl in _variants(scara)[1:]:
+    for ctrl in (_atsm(scara, **options) for options in VARIANTS[1:]):
         fast = simulate_batch(batch, ctrl, table, engine="numba", **options)
         slow = simulate_batch(batch, ctrl, table, **options)
         assert not fast.diverged.any() and not slow.diverged.any()
