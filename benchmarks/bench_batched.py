@@ -164,8 +164,12 @@ def main() -> None:
         )
     atsm = make_controller(nominal, dataclasses.replace(scenario, controller="ATSM"))
     agreement(nominal, atsm, table, q0, v0, args.duration, windows)
-    rates = {"simulate": [], "numpy": [], "numba": []}
+    rates = {"simulate": [], "numpy": [], "numba": [], "tsm": []}
     for _ in range(repeat):
+        start = time.perf_counter()  # the paper TSM beside it, interleaved: the adaptation's cost
+        simulate_batch(paper, tsm, table, duration=args.duration, nominal=nominal, q0=q0, v0=v0,
+                       windows=windows, engine="numba")  # fmt: skip
+        rates["tsm"].append(paper.size * ticks / (time.perf_counter() - start))
         start = time.perf_counter()
         r = simulate(single, atsm, table, duration=args.duration, q0=q0, v0=v0)
         for w in windows.values():
@@ -184,6 +188,7 @@ def main() -> None:
             f"    engine={engine:6s} {med[engine]:12,.0f} plant-ticks/s ({med[engine] / med['simulate']:5.1f}× "
             f"simulate); target ≥ {ATSM_TARGET:,}: {verdict}"
         )
+    print(f"    numba ATSM / paper TSM timed beside it: {med['numba'] / med['tsm']:.2f}")
 
 
 if __name__ == "__main__":
