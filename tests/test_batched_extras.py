@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from numerics import paper_circle
 
+from scara_pin.control.adaptive_sliding import AdaptiveTerminalSlidingController
 from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.exceptions import InvalidInputError
@@ -31,8 +32,10 @@ def plants(scara):
 
 
 def _controllers(scara):
-    tsm = TerminalSlidingController(scara, regressor=regressor, theta0=theta(scara.parameters))
-    return {"CTC": ComputedTorqueController(scara), "TSM": tsm}
+    th0 = theta(scara.parameters)
+    tsm = TerminalSlidingController(scara, regressor=regressor, theta0=th0)
+    atsm = AdaptiveTerminalSlidingController(scara, regressor=regressor, theta0=th0)
+    return {"CTC": ComputedTorqueController(scara), "TSM": tsm, "ATSM": atsm}
 
 
 def _engine(engine: str) -> None:
@@ -51,13 +54,15 @@ def test_noise_samples_are_simulates_draws() -> None:
 
 
 @pytest.mark.parametrize("engine", ENGINES)
-@pytest.mark.parametrize("law", ["CTC", "TSM"])
+@pytest.mark.parametrize("law", ["CTC", "TSM", "ATSM"])
 def test_noise_limits_and_torque_record_equal_simulate(scara, circle, plants, law, engine) -> None:
     _engine(engine)
     table, q0, v0 = circle
     ctrl = _controllers(scara)[law]
     seeds = [101, 202, 303]
-    limit = np.array([40.0, 15.0, 2.0, 60.0])  # low enough that the transient saturates
+    free = simulate(plants[0], ctrl, table, duration=DURATION, q0=q0, v0=v0)
+    limit = 0.6 * np.abs(free.tau).max(axis=0)  # low enough that the transient saturates the arm,
+    limit[3] = 1e3  # not the prismatic joint, which would drop
     noise = BatchNoise.from_std(2e-5, 1e-3, seeds)
     start = 0.1
     out = simulate_batch(

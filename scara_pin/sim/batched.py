@@ -139,7 +139,7 @@ def simulate_batch(
 
     Args:
         plants: the B plants (:class:`BatchPlants`).
-        controller: a single-run controller with a batched form
+        controller: a single-run CTC, explicit TSM or adaptive TSM with a batched form
             (:func:`~scara_pin.sim.batched_control.batched_controller`).
         reference: as ``simulate``'s (t [s] → (q_d, q̇_d, q̈_d)), evaluable between the ticks.
         duration: simulated time [s], a whole number ≥ 1 of ``dt``.
@@ -333,7 +333,9 @@ def _run_numpy(run: _Run, x: np.ndarray, record: bool) -> BatchResult:
             acc.tick(k, nodes_x, nodes_f)
     if taus is not None:
         taus[:, ~alive] = np.nan
-    return _result(run, alive, (div_t, div_j, div_why.astype(str)), x, q_ticks=rec, tau_ticks=taus)
+    law_hat = getattr(law, "theta_hat", None)  # (11, B) of an adaptive law
+    theta_hat = None if law_hat is None else np.where(alive[:, None], law_hat.T, np.nan)
+    return _result(run, alive, (div_t, div_j, div_why.astype(str)), x, q_ticks=rec, tau_ticks=taus, theta_hat=theta_hat)
 
 
 def _run_numba(run: _Run, x: np.ndarray, kin: ScaraKinematics) -> BatchResult:
@@ -342,7 +344,7 @@ def _run_numba(run: _Run, x: np.ndarray, kin: ScaraKinematics) -> BatchResult:
     outputs = batched_numba.run(
         run.plants, run.law, x, run.refs, run.acc, kin, run.bound, run.limits, run.steps, run.dt, extras
     )
-    cont, tick, joint, final, when, codes, taus, last_above = outputs
+    cont, tick, joint, final, when, codes, theta_hat, taus, last_above = outputs
     acc = run.acc
     for i, name in enumerate(acc.windows):
         acc.cont[name], acc.tick_max[name] = cont[i], tick[i]
@@ -351,6 +353,8 @@ def _run_numba(run: _Run, x: np.ndarray, kin: ScaraKinematics) -> BatchResult:
     alive = codes[0] == 0
     why = np.array(batched_numba.REASONS, dtype=str)[codes[0]]
     extra = {} if taus is None else {"tau_ticks": np.moveaxis(taus, 1, 0)}
+    if theta_hat is not None:
+        extra["theta_hat"] = np.ascontiguousarray(theta_hat.T)
     return _result(run, alive, (when, codes[1], why), final, **extra)
 
 

@@ -170,6 +170,8 @@ class BatchResult:
         tau_ticks: with ``torque_from``, the torque held over each tick from that time on,
             (N', B, 4) [N·m | N] (the tick record the chattering metrics of
             :mod:`scara_pin.sim.chatter` read; NaN after a plant diverged); else None.
+        theta_hat: an adaptive law's final estimate θ̂ (after the last tick's update), (B, 11)
+            [units of θ], NaN for a diverged plant; None for the other laws.
     """
 
     controller: str
@@ -186,6 +188,7 @@ class BatchResult:
     q_ticks: np.ndarray | None = None
     settling_time: np.ndarray | None = None
     tau_ticks: np.ndarray | None = None
+    theta_hat: np.ndarray | None = None
 
 
 __all__ = ["MAX_BATCH", "BatchNoise", "BatchPlants", "BatchResult"]
