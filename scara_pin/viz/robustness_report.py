@@ -2,9 +2,10 @@
 
 :func:`write_report` writes ``report.png`` (the empirical CDF of each controller's error between
 the ticks, and of its torque's total variation, one curve per controller, log scales) and
-``report.md`` (per controller: runs, ok, failed, median, 90th percentile and worst error; the worst plants with their parameters; every
-failure with its error). It is the ``report`` callback of
-:func:`~scara_pin.study.robustness.run_study`. :func:`main_robustness` is ``scara-pin robustness``.
+``report.md`` (per controller: runs, ok, failed, median, 90th percentile and worst error; the
+worst plants with their parameters; every failure with its error). It is the ``report``
+callback of :func:`~scara_pin.study.robustness.run_study`. :func:`main_robustness` is
+``scara-pin robustness``.
 """
 
 from __future__ import annotations
