@@ -154,3 +154,27 @@ def test_bad_noise_is_named(args, argument) -> None:
     with pytest.raises(InvalidInputError) as info:
         BatchNoise.from_std(*args)
     assert info.value.argument == argument
+
+
+def test_a_kernel_cache_compiled_from_other_sources_is_flushed(tmp_path) -> None:
+    pytest.importorskip("numba")
+    from scara_pin.sim import batched_numba
+
+    class Cache:
+        _cache_path = str(tmp_path)
+        flushed = 0
+
+        def flush(self) -> None:
+            self.flushed += 1
+
+    class Dispatcher:
+        _cache = Cache()
+
+    stamp = tmp_path / batched_numba._STAMP
+    stamp.write_text("compiled from older sources\n")
+    batched_numba.refresh_cache(Dispatcher)
+    assert Dispatcher._cache.flushed == 1
+    assert stamp.read_text().strip() == batched_numba.sources_digest()
+    batched_numba._refreshed.discard(str(tmp_path))
+    batched_numba.refresh_cache(Dispatcher)  # the same sources: the cache is kept
+    assert Dispatcher._cache.flushed == 1

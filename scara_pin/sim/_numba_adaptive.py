@@ -8,8 +8,8 @@ place of θ0 (the TSM's one compiled code path), then :func:`adapt` advances θ�
 
 from that tick's Y (4, 11) and s (4,). This module imports nothing from ``_numba_kernels``, which
 imports it. Numba's disk cache of ``run`` is keyed on the content (sha256) of
-``_numba_kernels.py`` alone, so a change made only here is not compiled in: delete
-``scara_pin/sim/__pycache__/_numba_kernels.run-*`` after editing this file.
+``_numba_kernels.py`` alone; :func:`scara_pin.sim.batched_numba.refresh_cache` flushes it when
+this file (or any ``_numba_*.py``) has changed since it was compiled.
 """
 
 # ruff: noqa: ANN001, ANN202  (numba kernels: numba types the arguments at the call)

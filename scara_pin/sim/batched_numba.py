@@ -25,12 +25,17 @@ needs no numba.
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 
 from .._optional import require
 from ..exceptions import InvalidInputError
+from ..model.friction import VELOCITY_SCALE
+from ..model.parameters import D2, D3, GRAVITY
 from ..model.scara_ik import ScaraKinematics
 from .batched_adaptive import BatchedAdaptiveSliding, adaptation_parameters
 from .batched_control import BatchedComputedTorque, BatchedTerminalSliding
@@ -46,6 +51,46 @@ REASONS = (
 )
 
 
+#: What the compiled kernel depends on besides its own file: numba keys its disk cache on the
+#: SHA-256 of ``_numba_kernels.py`` alone, so an edit of a sibling kernel module or of a constant
+#: the kernels read (arm lengths, g, the friction's velocity scale) would load stale machine code.
+_STAMP = "_numba_kernels.sources.sha256"
+_refreshed: set[str] = set()
+
+
+def sources_digest() -> str:
+    """SHA-256 of every ``_numba_*.py`` beside this module, the kernels' constants and numba's version."""
+    digest = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("_numba_*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    numba = require("numba", "fast", purpose="the batched simulator's compiled engine")
+    digest.update(repr((D2, D3, GRAVITY, VELOCITY_SCALE, numba.__version__)).encode())
+    return digest.hexdigest()
+
+
+def refresh_cache(dispatcher: object) -> None:
+    """Empty the kernel's disk cache if what it was compiled from has changed (:data:`_STAMP`).
+
+    Once a process. The stamp beside numba's index holds :func:`sources_digest` of the sources
+    the cached code was compiled from; when it differs the cache index is flushed (numba then
+    compiles and saves anew) and the stamp rewritten (a temporary file renamed into place).
+    """
+    cache = getattr(dispatcher, "_cache", None)
+    where = getattr(cache, "_cache_path", None)
+    if where is None or where in _refreshed:
+        return
+    stamp = Path(where) / _STAMP
+    digest = sources_digest()
+    old = stamp.read_text().strip() if stamp.is_file() else None
+    if old != digest:
+        cache.flush()
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}.tmp")
+        tmp.write_text(digest + "\n")
+        os.replace(tmp, stamp)
+    _refreshed.add(where)
+
+
 def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, adaptation, extras, b) -> tuple:  # noqa: ANN001
     """Run the compiled kernel, CTC, TSM or ATSM by ``ints[4]`` = 0, 1, 3 (arguments prepared by :func:`run`).
 
@@ -56,6 +101,7 @@ def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt
     """
     require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
     kernels = require("scara_pin.sim._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
+    refresh_cache(kernels.run)
     nw = len(spans[0])
     noise, first, tolerance, limit = extras
     n = len(refs[0])
