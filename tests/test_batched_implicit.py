@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import importlib.util
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -214,17 +212,3 @@ def test_check_law_and_the_batched_form_are_checked(scara) -> None:
     with pytest.raises(InvalidInputError) as info:
         batched_controller(other)
     assert info.value.argument == "controller"
-
-
-def test_the_kernel_file_names_its_callees_sources() -> None:
-    """Numba's cache keys the kernel on _numba_kernels.py's text: its CALLEES line must follow the callees."""
-    pytest.importorskip("numba")
-    from scara_pin.sim import _numba_kernels
-
-    tools = Path(__file__).resolve().parent.parent / "tools"
-    sys.path.insert(0, str(tools))
-    try:
-        import numba_callees
-    finally:
-        sys.path.remove(str(tools))
-    assert _numba_kernels.CALLEES == numba_callees.digests(), "run tools/numba_callees.py --write"

@@ -17,12 +17,8 @@ import numpy as np
 
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
+from ._numba_adaptive import adapt
 from ._numba_implicit import implicit_torque, workspace_nb
-
-#: The first 16 hex digits of the SHA-256 of the kernel's callees in other files. Numba's disk
-#: cache keys ``run`` on this file's text alone, so a change there must change a line here
-#: (``tests/test_batched_implicit.py`` checks these; ``tools/numba_callees.py`` prints them).
-CALLEES = {"_numba_implicit.py": "ec85aa8ac76070d8", "_numba_newton.py": "a1c9910033dd68ee"}
 
 d2, d3, g, inv_vs = D2, D3, GRAVITY, 1.0 / VELOCITY_SCALE
 #: LLVM may fuse a·b + c into one FMA (a rounding less; no other fast-math licence: NaN and inf
@@ -212,12 +208,17 @@ def run(
     ints,
     dt,
     tsm,
+    adaptation,
+    options,
     cont_out,
     tick_out,
     joint_out,
     final_out,
     when_out,
     codes,
+    theta_out,
+    tau_out,
+    last_out,
 ):
     theta, fv_all, fc_all = plants
     qr, vr, ar = refs
@@ -228,6 +229,8 @@ def run(
     idx, w00, w01, hw10, hw11 = hermite
     substeps, m, check_limits, frictionless, law = ints
     tsm_arrays, tsm_scalars, implicit = tsm
+    noise, limit, settle_tol, first, noisy = options
+    lam, alpha, kd, kl, mask, _ = tsm_arrays
     n, nw = qr.shape[0], fine_lo.shape[0]
     h = dt / substeps
     half_h, sixth_h = 0.5 * h, h / 6.0
@@ -235,9 +238,11 @@ def run(
         th, fv, fc = theta[:, b].copy(), fv_all[:, b].copy(), fc_all[:, b].copy()
         x = x0[:, b].copy()
         xs, k1, k2, k3, k4, scratch = np.empty(8), np.empty(8), np.empty(8), np.empty(8), np.empty(8), np.empty(8)
-        tau, acmd, qj = np.empty(4), np.empty(4), np.empty(4)
+        tau, acmd, qj, xm = np.empty(4), np.empty(4), np.empty(4), np.empty(8)
+        last_above = -1
         y, yts = np.zeros((4, 11)), np.empty(11)
         sv, v_r, a_r = np.empty(4), np.empty(4), np.empty(4)
+        th_hat = tsm_arrays[5].copy()  # θ0, and the ATSM's θ̂ from it
         nx, nf = np.empty((substeps + 1, 8)), np.empty((substeps + 1, 8))
         cont, tick, jmax = np.full(nw, -np.inf), np.full(nw, -np.inf), np.zeros(4)
         code, when, joint = 0, math.nan, -1
@@ -250,27 +255,39 @@ def run(
                     break
             if code:
                 break
-            if law == 1:
-                tsm_torque(x, qr[k], vr[k], ar[k], tsm_arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
-            elif law == 2:  # implicit TSM: Y θ0 and s_k from the surface (K = 0, ρ = 0 there), then σ
-                tsm_torque(x, qr[k], vr[k], ar[k], tsm_arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
-                if not implicit_torque(inverse(x[:4], x[4:], implicit[0], acmd), sv, y, implicit, tau, iwork):
-                    code, when, joint = 5, t, -1
-                    break
+            for c in range(8):  # what the law measures
+                xm[c] = x[c] + noise[b, k, c] if noisy else x[c]
+            if law != 0:  # TSM on θ0, ATSM on θ̂ (then its update, _numba_adaptive), ITSM: one inlined copy
+                arrays = (lam, alpha, kd, kl, mask, th_hat)
+                tsm_torque(xm, qr[k], vr[k], ar[k], arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
+                if law == 3:
+                    adapt(sv, y, adaptation, th_hat)
+                elif law == 2:  # ITSM: K = K_l = 0, ρ = 0 above left Y θ0 and s_k; then σ (_numba_implicit)
+                    mm = inverse(xm[:4], xm[4:], implicit[0], acmd)
+                    if not implicit_torque(mm, sv, y, implicit, tau, iwork):
+                        code, when, joint = 5, t, -1
+                        break
             else:
                 for j in range(4):
-                    acmd[j] = ar[k, j] + kv[j] * (vr[k, j] - x[4 + j]) + kp[j] * (qr[k, j] - x[j])
-                mm = inverse(x[:4], x[4:], th0, tau)
+                    acmd[j] = ar[k, j] + kv[j] * (vr[k, j] - xm[4 + j]) + kp[j] * (qr[k, j] - xm[j])
+                mm = inverse(xm[:4], xm[4:], th0, tau)
                 tau[0] += mm[0] * acmd[0] + mm[1] * acmd[1] + mm[2] * acmd[2]
                 tau[1] += mm[1] * acmd[0] + mm[3] * acmd[1] + mm[4] * acmd[2]
                 tau[2] += mm[2] * acmd[0] + mm[4] * acmd[1] + mm[5] * acmd[2]
                 tau[3] += mm[6] * acmd[3]
             for j in range(4):
+                if tau[j] > limit[j]:  # comparisons, not min/max: NaN stays NaN
+                    tau[j] = limit[j]
+                elif tau[j] < -limit[j]:
+                    tau[j] = -limit[j]
                 if not math.isfinite(tau[j]):
                     code, when, joint = 2, t, j
                     break
             if code:
                 break
+            if k >= first:
+                for j in range(4):
+                    tau_out[b, k - first, j] = tau[j]
             last = k == n - 1
             count = 1 if last else m
             if not last:
@@ -325,6 +342,8 @@ def run(
                 dy = by + kd2 * s1 + kd3 * s12 + (ss * ta + cc * tb) - xf[f, 1]
                 dz = z0 + qj[3] - xf[f, 2]
                 err = math.sqrt(dx * dx + dy * dy + dz * dz)
+                if err > settle_tol:
+                    last_above = f
                 for w in range(nw):
                     if fine_lo[w] <= f < fine_hi[w] and err > cont[w]:
                         cont[w] = err
@@ -342,4 +361,12 @@ def run(
         for c in range(8):
             final_out[c, b] = math.nan if code else x[c]
         when_out[b] = when
+        if law == 3:
+            for c in range(11):
+                theta_out[c, b] = math.nan if code else th_hat[c]
         codes[0, b], codes[1, b] = code, joint
+        last_out[b] = last_above
+        if code and first < n:
+            for kk in range(n - first):
+                for j in range(4):
+                    tau_out[b, kk, j] = math.nan

@@ -10,6 +10,8 @@ arithmetic, on joint-major arrays (4, B) (:mod:`scara_pin.sim.batched_dynamics`)
   φ with its ε band, q̇r, q̈r, s, the batched regressor Y, the robust term and the reaching
   term, with numpy's ``power`` in place of libm's ``pow`` (the last bit may differ: the law
   agrees to rounding, ``tests/test_batched.py`` checks 1e-12 N·m a tick).
+* :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding`: the adaptive TSM, this TSM
+  on a per-plant estimate θ̂ (11, B) with its clipped Slotine–Li update.
 * :class:`~scara_pin.sim.batched_implicit.BatchedImplicitSliding` (its own module): the implicit
   TSM (:mod:`scara_pin.control.implicit_sliding`) on this surface, its step plant by plant.
 
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..control.adaptive_sliding import AdaptiveTerminalSlidingController
 from ..control.computed_torque import ComputedTorqueController
 from ..control.implicit_sliding import ImplicitTerminalSlidingController
 from ..control.terminal_sliding import TerminalSlidingController, _band_coefficients
@@ -30,6 +33,7 @@ from ..model.parameters import D2, D3
 from ..model.robot import Robot
 from ..model.scara import scara_geometry
 from ..model.scara_regressor import regressor, theta
+from .batched_adaptive import BatchedAdaptiveSliding
 from .batched_dynamics import batch_regressor, inverse_dynamics
 from .batched_implicit import BatchedImplicitSliding
 
@@ -51,6 +55,34 @@ def _apply(gain: np.ndarray, x: np.ndarray) -> np.ndarray:
     if np.array_equal(gain, np.diag(d)):
         return d[:, None] * x
     return gain @ x
+
+
+# The contractions of the law over the joints or the columns of Y, as sums of element-wise
+# products in a fixed order: each plant's bits then do not depend on the batch around it (a
+# reduction such as einsum may group its terms by the array's size), so a robustness study's
+# rows do not depend on its chunks.
+def _transpose_times(y: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Yᵀ s, (11, B): Σ_i Y[i, k] s[i], i = 0 … 3 in order."""
+    out = y[0] * s[0]
+    for i in range(1, y.shape[0]):
+        out = out + y[i] * s[i]
+    return out
+
+
+def _squares(x: np.ndarray) -> np.ndarray:
+    """Σ_k x[k]², (B,), k in order."""
+    out = x[0] * x[0]
+    for k in range(1, x.shape[0]):
+        out = out + x[k] * x[k]
+    return out
+
+
+def _times(y: np.ndarray, th: np.ndarray) -> np.ndarray:
+    """Y θ, (4, B): Σ_k Y[:, k] θ[k], k = 0 … 10 in order (θ (11, 1) or (11, B))."""
+    out = y[:, 0] * th[0]
+    for k in range(1, y.shape[1]):
+        out = out + y[:, k] * th[k]
+    return out
 
 
 class BatchedComputedTorque:
@@ -140,6 +172,14 @@ class BatchedTerminalSliding:
 
     def torque(self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> np.ndarray:
         """τ = Y θ0 + w − K s^r − K_l s, (4, B) [N·m | N] (Eqs. 11–12), reference (4, 1) or (4, B)."""
+        return self._torque(q, v, q_d, v_d, a_d, self.theta0)[0]
+
+    def _torque(self, q, v, q_d, v_d, a_d, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+        """(τ, Y (4, 11, B)) of :meth:`torque` on the parameters ``th``, (11, 1) or (11, B).
+
+        The law's one implementation, shared with
+        :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding`, which passes its θ̂.
+        """
         e = q - q_d
         ed = v - v_d
         phi, dphi = self._phi(e)
@@ -152,22 +192,23 @@ class BatchedTerminalSliding:
         mag = np.abs(s) if self.r == 1.0 else np.abs(s) ** self.r
         reach = _apply(self.k, np.sign(s) * mag)
         y = batch_regressor(q, v, v_r, a_r)
-        th = self.theta0
         if self.rho > 0:
-            yts = np.einsum("ib,ikb->kb", s, y)  # Yᵀs, (11, B)
+            yts = _transpose_times(y, s)  # Yᵀs, (11, B)
             if self.mask is not None:
                 yts = yts * self.mask
-            denom = np.maximum(np.sqrt(np.einsum("kb,kb->b", yts, yts)), self.boundary_layer)
+            denom = np.maximum(np.sqrt(_squares(yts)), self.boundary_layer)
             scale = np.divide(self.rho, denom, out=np.zeros_like(denom), where=denom > 0)
             th = th - yts * scale
-        tau = np.einsum("ikb,kb->ib", y, np.broadcast_to(th, (11, q.shape[1]))) - reach
+        tau = _times(y, th) - reach
         if self._linear:
             tau = tau - _apply(self.k_linear, s)
-        return tau
+        return tau, y
 
 
-def batched_controller(controller: object) -> BatchedComputedTorque | BatchedTerminalSliding | BatchedImplicitSliding:
-    """The batched form of a single-run CTC, explicit TSM or implicit TSM (module docstring).
+def batched_controller(
+    controller: object,
+) -> BatchedComputedTorque | BatchedTerminalSliding | BatchedImplicitSliding | BatchedAdaptiveSliding:
+    """The batched form of a single-run CTC, explicit, implicit or adaptive TSM (module docstring).
 
     Raises:
         InvalidInputError: another controller (named ``controller``), or a nominal robot that is
@@ -180,8 +221,11 @@ def batched_controller(controller: object) -> BatchedComputedTorque | BatchedTer
         return BatchedTerminalSliding(controller)
     if type(controller) is ImplicitTerminalSlidingController:  # its surface: the explicit TSM's, ρ = 0
         return BatchedImplicitSliding(controller, BatchedTerminalSliding(controller._surface))
+    if type(controller) is AdaptiveTerminalSlidingController:  # the TSM part's arithmetic on θ̂ (batched_adaptive)
+        return BatchedAdaptiveSliding(controller, BatchedTerminalSliding(controller))
     raise InvalidInputError(
         "controller",
         controller,
-        "a ComputedTorqueController, TerminalSlidingController or ImplicitTerminalSlidingController (the batched laws)",
+        "a ComputedTorqueController, TerminalSlidingController, ImplicitTerminalSlidingController or"
+        " AdaptiveTerminalSlidingController (the batched laws)",
     )

@@ -15,7 +15,8 @@ Taylor polynomials (``_numba_kernels.sincos``, within 1.1e-16 of libm) and fused
 so the two engines agree to rounding (``tests/test_batched.py``), not bit for bit. Laws: CTC
 with diagonal gains and K_i = 0 (the paper's Table 2) and the explicit TSM with diagonal K and
 K_l (the variants of :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`, libm's
-``pow``), and the implicit TSM (every variant of
+``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, ``_numba_adaptive``);
+the implicit TSM (every variant of
 :class:`~scara_pin.sim.batched_implicit.BatchedImplicitSliding`; its step in
 :mod:`scara_pin.sim._numba_implicit`, a plant whose step does not converge recorded with
 reason 5); anything else runs on the numpy engine.
@@ -27,11 +28,19 @@ needs no numba.
 
 from __future__ import annotations
 
+import hashlib
+import math
+import os
+from pathlib import Path
+
 import numpy as np
 
 from .._optional import require
 from ..exceptions import InvalidInputError
+from ..model.friction import VELOCITY_SCALE
+from ..model.parameters import D2, D3, GRAVITY
 from ..model.scara_ik import ScaraKinematics
+from .batched_adaptive import BatchedAdaptiveSliding, adaptation_parameters
 from .batched_control import BatchedComputedTorque, BatchedTerminalSliding
 from .batched_implicit import BatchedImplicitSliding
 from .batched_metrics import MetricAccumulator
@@ -47,19 +56,77 @@ REASONS = (
 )
 
 
-def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, b) -> tuple:  # noqa: ANN001
-    """Run the compiled kernel, CTC, TSM or ITSM by ``ints[4]`` (arguments prepared by :func:`run`).
+#: What the compiled kernel depends on besides its own file: numba keys its disk cache on the
+#: SHA-256 of ``_numba_kernels.py`` alone, so an edit of a sibling kernel module or of a constant
+#: the kernels read (arm lengths, g, the friction's velocity scale) would load stale machine code.
+_STAMP = "_numba_kernels.sources.sha256"
+_refreshed: set[str] = set()
+
+
+def sources_digest() -> str:
+    """SHA-256 of every ``_numba_*.py`` beside this module, the kernels' constants and numba's version."""
+    digest = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("_numba_*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    numba = require("numba", "fast", purpose="the batched simulator's compiled engine")
+    digest.update(repr((D2, D3, GRAVITY, VELOCITY_SCALE, numba.__version__)).encode())
+    return digest.hexdigest()
+
+
+def refresh_cache(dispatcher: object) -> None:
+    """Empty the kernel's disk cache if what it was compiled from has changed (:data:`_STAMP`).
+
+    Once a process. The stamp beside numba's index holds :func:`sources_digest` of the sources
+    the cached code was compiled from; when it differs the cache index is flushed (numba then
+    compiles and saves anew) and the stamp rewritten (a temporary file renamed into place).
+    """
+    cache = getattr(dispatcher, "_cache", None)
+    where = getattr(cache, "_cache_path", None)
+    if where is None or where in _refreshed:
+        return
+    stamp = Path(where) / _STAMP
+    digest = sources_digest()
+    old = stamp.read_text().strip() if stamp.is_file() else None
+    if old != digest:
+        cache.flush()
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}.tmp")
+        tmp.write_text(digest + "\n")
+        os.replace(tmp, stamp)
+    _refreshed.add(where)
+
+
+def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, adaptation, extras, b) -> tuple:  # noqa: ANN001
+    """Run the compiled kernel, CTC, TSM, ITSM or ATSM by ``ints[4]`` = 0, 1, 2, 3 (arguments prepared by :func:`run`).
 
     Returns (continuous (W, B) [m], ticks (W, B) [m], max joint error (4, B) [rad | m], final
-    state (8, B), divergence time (B,) [s], codes (2, B): reason index of :data:`REASONS`, joint).
+    state (8, B), divergence time (B,) [s], codes (2, B): reason index of :data:`REASONS`, joint,
+    the ATSM's final θ̂ (11, B) or None for another law, the tick torques (B, N', 4) [N·m | N]
+    or None, the last fine sample above the settling tolerance (B,), −1 for none).
     """
     require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
     kernels = require("scara_pin.sim._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
+    refresh_cache(kernels.run)
     nw = len(spans[0])
+    noise, first, tolerance, limit = extras
+    n = len(refs[0])
     out = (np.empty((nw, b)), np.empty((nw, b)), np.empty((4, b)), np.empty((8, b)), np.empty(b))
     codes = np.zeros((2, b), np.int64)
-    kernels.run(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, *out, codes)
-    return (*out, codes)
+    taus = np.empty((b, n - first, 4)) if first is not None else np.empty((1, 1, 4))
+    last = np.full(b, -1, np.int64)
+    noisy = noise is not None
+    options = (
+        np.ascontiguousarray(noise) if noisy else np.zeros((1, 1, 8)),
+        np.full(4, np.inf) if limit is None else np.asarray(limit, float).copy(),
+        math.inf if tolerance is None else float(tolerance),
+        n if first is None else int(first),
+        int(noisy),
+    )
+    adaptive = ints[4] == 3
+    theta_out = np.empty((11, b if adaptive else 1))
+    args = (plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, adaptation, options)
+    kernels.run(*args, *out, codes, theta_out, taus, last)
+    return (*out, codes, theta_out if adaptive else None, taus if first is not None else None, last)
 
 
 def _diagonal(gain: np.ndarray) -> bool:
@@ -70,6 +137,8 @@ def check_law(law: object, record: bool) -> None:
     """InvalidInputError naming ``engine`` (or ``record``) unless the numba engine runs this law."""
     if record:
         raise InvalidInputError("record", record, "False with engine='numba' (the numpy engine records)")
+    if isinstance(law, BatchedAdaptiveSliding):
+        law = law.sliding  # the ATSM runs where its TSM part does
     if isinstance(law, BatchedComputedTorque):
         ok = not law.integrates and _diagonal(law.kp) and _diagonal(law.kv)
     elif isinstance(law, BatchedImplicitSliding):
@@ -80,7 +149,7 @@ def check_law(law: object, record: bool) -> None:
         raise InvalidInputError(
             "engine",
             "numba",
-            "'numpy' for this law (numba runs CTC with diagonal gains and K_i = 0, TSM with diagonal K)",
+            "'numpy' for this law (numba runs CTC with diagonal gains and K_i = 0, TSM and ATSM with diagonal K, K_l)",
         )
 
 
@@ -139,6 +208,7 @@ def run(
     limits: tuple[np.ndarray | None, np.ndarray | None],
     steps: tuple[int, int],
     dt: float,
+    extras: tuple = (None, None, None, None),
 ) -> tuple:
     """:func:`~scara_pin.sim.batched.simulate_batch`'s run on this engine: the kernel's arguments from its state.
 
@@ -153,6 +223,8 @@ def run(
         limits: the position limits (4, 1) each [rad | m], or Nones.
         steps: (substeps, fine points a tick).
         dt: the period [s].
+        extras: (noise (B, N, 8) or None, first recorded tick or None, settling tolerance [m]
+            or None, torque limits (4,) or None).
 
     Returns:
         As :func:`run_kernel`.
@@ -162,12 +234,13 @@ def run(
     lo = np.full(4, -np.inf) if lower is None else lower[:, 0].copy()
     hi = np.full(4, np.inf) if upper is None else upper[:, 0].copy()
     ctc = isinstance(law, BatchedComputedTorque)
+    adaptive = isinstance(law, BatchedAdaptiveSliding)
     kp, kv = (np.diag(law.kp).copy(), np.diag(law.kv).copy()) if ctc else (np.zeros(4), np.zeros(4))
     gains = (kp, kv, law.theta0[:, 0].copy(), bound[:, 0].copy(), lo, hi)
     geometry = (*map(float, kin.base_xy), *map(float, kin.tool_xy), float(kin.z0), float(kin.d2), float(kin.d3))
     c = np.ascontiguousarray
     frictionless = not (plants.viscous.any() or plants.coulomb.any())
-    law_code = 0 if ctc else (2 if isinstance(law, BatchedImplicitSliding) else 1)
+    law_code = 0 if ctc else 3 if adaptive else 2 if isinstance(law, BatchedImplicitSliding) else 1
     ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), law_code)
     return run_kernel(
         (c(plants.theta), c(plants.viscous), c(plants.coulomb)),
@@ -180,6 +253,8 @@ def run(
         acc.weights(),
         ints,
         float(dt),
-        _law_parameters(law),
+        _law_parameters(law.sliding if adaptive else law),
+        adaptation_parameters(law),
+        extras,
         plants.size,
     )
