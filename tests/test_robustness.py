@@ -235,7 +235,8 @@ def test_rerun_gives_the_rows_metrics(simulated):
         ({"saturate": 1}, "saturate"),
         ({"engine": "cuda"}, "engine"),
         ({"engine": "numba", "scenario": "disturbance"}, "engine"),
-        ({"controllers": ("ctc", "itsm"), "engine": "numba"}, "controller"),
+        # ("itsm", engine "numba") was refused here while the ITSM had no batched form; every study
+        # controller has one now (docs/batched.md), so no controller option reaches that refusal
     ],
 )
 def test_bad_options_are_named(tmp_path, change, argument):
