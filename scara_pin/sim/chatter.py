@@ -111,12 +111,13 @@ def _power_fraction(tau: np.ndarray, dt: float, fc: float) -> np.ndarray:
     # |X_k|² doubled but for the DC and (N even) the Nyquist bins; its scale cancels in the ratio
     n = tau.shape[0]
     f = np.fft.rfftfreq(n, dt)
-    spectrum = np.fft.rfft(tau - tau.mean(axis=0), axis=0)
+    centred = tau - tau.mean(axis=0)
+    spectrum = np.fft.rfft(centred, axis=0)
     p = spectrum.real**2 + spectrum.imag**2
     p[1 : (n + 1) // 2] *= 2.0
     total = p[f > 0].sum(axis=0)
     high = p[f > fc].sum(axis=0)
-    varies = tau.std(axis=0) > POWER_FLOOR
+    varies = np.sqrt((centred * centred).sum(axis=0) / n) > POWER_FLOOR  # numpy's std, from the centred torque
     return np.divide(high, total, out=np.zeros_like(total), where=varies & (total > 0))
 
 
