@@ -40,6 +40,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/compare_implicit.py
 	$(PY) benchmarks/compare_adaptive.py
 	$(PY) benchmarks/bench_batched.py --quick
+	$(PY) benchmarks/bench_study.py --quick --figure $(OUT)/robustness_growth.png
 
 urdf: $(STAMP)
 	$(VENV)/bin/scara-pin urdf

@@ -122,12 +122,13 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2, help="worker processes [2]")
     parser.add_argument("--quick", action="store_true", help="the warm end-to-end run only, and smaller growth curves")
     parser.add_argument("--no-growth", action="store_true", help="skip the growth curves")
+    parser.add_argument("--no-end-to-end", action="store_true", help="skip the end-to-end study")
     parser.add_argument("--figure", type=Path, help="write the growth curves' figure here (PNG)")
     args = parser.parse_args()
     print(f"robustness study end to end · {machine()}")
     label = f"{args.runs} plants × {len(args.controllers.split(','))} controllers × {args.duration:g} s"
     ticks = args.runs * len(args.controllers.split(",")) * args.duration * 1000.0
-    starts = [("warm", None)] if args.quick else [("cold", "new"), ("warm", None)]
+    starts = [] if args.no_end_to_end else [("warm", None)] if args.quick else [("cold", "new"), ("warm", None)]
     end_to_end(min(args.runs, 50), args.controllers, 0.1, 1, None)  # fills the default cache
     for name, cache in starts:
         with tempfile.TemporaryDirectory(prefix="numba-cache-") as empty:
@@ -149,6 +150,7 @@ def main() -> None:
         )
         print(f"  growth with {name}: {cells}")
     if args.figure is not None:
+        args.figure.parent.mkdir(parents=True, exist_ok=True)
         plot(curves, base, args.figure)
         print(f"  figure: {args.figure}")
 

@@ -10,6 +10,7 @@ fast). Every module stays under about 400 lines.
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -123,3 +124,15 @@ def test_readme_map_matches_the_tree():
         str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if p.name != "__init__.py" or p.parent == PACKAGE
     }
     assert listed == actual, f"README map: missing {sorted(actual - listed)}, extra {sorted(listed - actual)}"
+
+
+def test_every_figure_the_readme_shows_is_in_the_repository():
+    """The README's images are committed files, PNGs of plausible size (a figure, not a stub)."""
+    text = (PACKAGE.parent / "README.md").read_text()
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
+    assert "docs/figures/robustness_10000.png" in images
+    for rel in images:
+        path = PACKAGE.parent / rel
+        assert path.is_file(), rel
+        data = path.read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, rel
