@@ -106,6 +106,19 @@ def eigh(a, v):
                 v[k, i], v[k, best] = v[k, best], v[k, i]
 
 
+@nb.njit(inline="always", **JIT)
+def yt_times(sigma, yreg, n, yts):
+    """Yᵀσ into yts (11,), the columns in order; returns ‖Yᵀσ‖ (the objective's and Newton's robust term)."""
+    norm2 = 0.0
+    for c in range(11):
+        acc = 0.0
+        for i in range(n):
+            acc += sigma[i] * yreg[i, c]
+        yts[c] = acc
+        norm2 += acc * acc
+    return math.sqrt(norm2)
+
+
 @nb.njit(**JIT)
 def objective(m, s, sigma, y, tk, r, tkl, has_kl, yreg, trho, n, yts):
     """F(σ) (implicit_step._objective), y = sig(σ)^r."""
@@ -124,14 +137,7 @@ def objective(m, s, sigma, y, tk, r, tkl, has_kl, yreg, trho, n, yts):
                 acc += sigma[i] * tkl[i, j] * sigma[j]
         value += 0.5 * acc
     if trho > 0:
-        norm2 = 0.0
-        for c in range(11):
-            acc = 0.0
-            for i in range(n):
-                acc += sigma[i] * yreg[i, c]
-            yts[c] = acc
-            norm2 += acc * acc
-        value += trho * math.sqrt(norm2)
+        value += trho * yt_times(sigma, yreg, n, yts)
     return value
 
 
@@ -164,14 +170,7 @@ def newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, start, limit, y, n, 
                     acc += tkl[i, j] * sigma[j]
                 grad[i] += acc
         if trho > 0:
-            norm2 = 0.0
-            for c in range(11):
-                acc = 0.0
-                for i in range(n):
-                    acc += sigma[i] * yreg[i, c]
-                yts[c] = acc
-                norm2 += acc * acc
-            nb_ = math.sqrt(norm2)
+            nb_ = yt_times(sigma, yreg, n, yts)
             if nb_ > 0:
                 for i in range(n):
                     acc = 0.0

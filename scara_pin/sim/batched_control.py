@@ -174,12 +174,10 @@ class BatchedTerminalSliding:
         """τ = Y θ0 + w − K s^r − K_l s, (4, B) [N·m | N] (Eqs. 11–12), reference (4, 1) or (4, B)."""
         return self._torque(q, v, q_d, v_d, a_d, self.theta0)[0]
 
-    def _torque(self, q, v, q_d, v_d, a_d, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
-        """(τ, Y (4, 11, B)) of :meth:`torque` on the parameters ``th``, (11, 1) or (11, B).
-
-        The law's one implementation, shared with
-        :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding`, which passes its θ̂.
-        """
+    def references(
+        self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, q̇r, q̈r), each (4, B): the explicit surface of TSM (Eqs. 5–10, the ε band)."""
         e = q - q_d
         ed = v - v_d
         phi, dphi = self._phi(e)
@@ -187,7 +185,15 @@ class BatchedTerminalSliding:
         with np.errstate(invalid="ignore"):
             term = np.where((e == 0) & (ed == 0), 0.0, dphi * ed)
         a_r = a_d - self.alpha * ed - self.lam * term
-        s = v - v_r
+        return v - v_r, v_r, a_r
+
+    def _torque(self, q, v, q_d, v_d, a_d, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+        """(τ, Y (4, 11, B)) of :meth:`torque` on the parameters ``th``, (11, 1) or (11, B).
+
+        The law's one implementation, shared with
+        :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding`, which passes its θ̂.
+        """
+        s, v_r, a_r = self.references(q, v, q_d, v_d, a_d)
         self.sliding_variable = s
         mag = np.abs(s) if self.r == 1.0 else np.abs(s) ** self.r
         reach = _apply(self.k, np.sign(s) * mag)

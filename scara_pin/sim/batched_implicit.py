@@ -89,16 +89,8 @@ class BatchedImplicitSliding:
     def references(
         self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(s, q̇r, q̈r), each (4, B): the explicit surface of TSM (Eqs. 5–10, the ε band)."""
-        sf = self.surface
-        e = q - q_d
-        ed = v - v_d
-        phi, dphi = sf._phi(e)
-        v_r = v_d - sf.alpha * e - sf.lam * phi
-        with np.errstate(invalid="ignore"):
-            term = np.where((e == 0) & (ed == 0), 0.0, dphi * ed)
-        a_r = a_d - sf.alpha * ed - sf.lam * term
-        return v - v_r, v_r, a_r
+        """(s, q̇r, q̈r), each (4, B): the explicit surface of TSM (Eqs. 5–10, the ε band), the surface's."""
+        return self.surface.references(q, v, q_d, v_d, a_d)
 
     def torque(self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> np.ndarray:
         """τ = Y θ0 + M̂ (σ − s_k)/T, (4, B) [N·m | N]; NaN where the step did not converge.
