@@ -75,10 +75,23 @@ def readme_blocks(body: str = "old") -> str:
 
 def paper_circle(robot, duration: float):  # noqa: ANN001, ANN201 - a test helper
     """The paper's circle for ``robot``: (its reference tabulated over ``duration`` s, q0, v0)."""
+    return circle_scenario(robot, duration, "CTC")[:3]
+
+
+def circle_scenario(robot, duration: float, controller: str):  # noqa: ANN001, ANN201 - a test helper
+    """(reference tabulated over ``duration`` s, q0, v0, scenario) of the circle's main scenario of ``controller``."""
     from scara_pin.control.references import JointReference, TabulatedReference
     from scara_pin.study.scenarios import initial_state, paper_scenarios
 
-    sc = {s.name: s for s in paper_scenarios()}["circle/main/CTC"]
+    sc = {s.name: s for s in paper_scenarios()}[f"circle/main/{controller}"]
     ref = JointReference(robot=robot, path=sc.path, elbow=sc.elbow)
     q0, v0 = initial_state(robot, sc, ref)
-    return TabulatedReference(ref, duration, sc.dt), q0, v0
+    return TabulatedReference(ref, duration, sc.dt), q0, v0, sc
+
+
+def assert_engines_agree(fast, slow, windows) -> None:  # noqa: ANN001 - a test helper
+    """Two BatchResults' window maxima (between and at the ticks) and joint errors to 1e-12."""
+    for name in windows:
+        np.testing.assert_allclose(fast.continuous[name], slow.continuous[name], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(fast.ticks[name], slow.ticks[name], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fast.max_joint_error, slow.max_joint_error, rtol=0, atol=1e-12)

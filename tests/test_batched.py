@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from numerics import paper_circle
+from numerics import assert_engines_agree, paper_circle
 
 from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.terminal_sliding import TerminalSlidingController
@@ -200,10 +200,7 @@ def test_numba_engine_equals_simulate_and_the_numpy_engine(scara, circle, plants
         np.testing.assert_allclose(fast.v_final[i], run.v[-1], rtol=0, atol=1e-9)
         for name, window in WINDOWS.items():
             assert fast.continuous[name][i] == pytest.approx(metrics.stationary_error(run.fine, window), abs=1e-12)
-    for name in WINDOWS:
-        np.testing.assert_allclose(fast.continuous[name], slow.continuous[name], rtol=0, atol=1e-12)
-        np.testing.assert_allclose(fast.ticks[name], slow.ticks[name], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(fast.max_joint_error, slow.max_joint_error, rtol=0, atol=1e-12)
+    assert_engines_agree(fast, slow, WINDOWS)
 
 
 def test_numba_engine_records_divergence_as_the_numpy_engine(scara, circle, plants) -> None:

@@ -6,11 +6,11 @@ import dataclasses
 
 import numpy as np
 import pytest
+from numerics import assert_engines_agree, circle_scenario
 
 from scara_pin.control.adaptive_sliding import AdaptiveTerminalSlidingController
 from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.controller import ReferencePoint
-from scara_pin.control.references import JointReference, TabulatedReference
 from scara_pin.control.terminal_sliding import PAPER_R
 from scara_pin.exceptions import InvalidInputError
 from scara_pin.model.perturbations import Payload
@@ -21,7 +21,7 @@ from scara_pin.sim.batched import BatchPlants, simulate_batch
 from scara_pin.sim.batched_adaptive import BatchedAdaptiveSliding
 from scara_pin.sim.batched_control import batched_controller
 from scara_pin.study import eq15
-from scara_pin.study.scenarios import initial_state, make_controller, paper_scenarios
+from scara_pin.study.scenarios import make_controller
 
 DURATION = 1.0  # long enough for θ̂ to move by up to ~50 % of θ0 on these plants
 WINDOWS = {"transient": (0.0, 0.25), "late": (0.5, 1.0)}
@@ -34,10 +34,7 @@ THETA_RTOL = 1e-12
 @pytest.fixture(scope="module")
 def circle(scara):
     """The paper's circle (its CTC scenario's path, elbow and offset start) over DURATION."""
-    sc = {s.name: s for s in paper_scenarios()}["circle/main/CTC"]
-    ref = JointReference(robot=scara, path=sc.path, elbow=sc.elbow)
-    q0, v0 = initial_state(scara, sc, ref)
-    return TabulatedReference(ref, DURATION, sc.dt), q0, v0, sc
+    return circle_scenario(scara, DURATION, "CTC")
 
 
 @pytest.fixture(scope="module")
@@ -146,10 +143,7 @@ def test_numba_engine_equals_simulate_and_the_numpy_engine(scara, circle, plants
         np.testing.assert_allclose(fast.theta_hat[i], hat, rtol=THETA_RTOL, atol=0)
         for name, window in WINDOWS.items():
             assert fast.continuous[name][i] == pytest.approx(metrics.stationary_error(run.fine, window), abs=1e-12)
-    for name in WINDOWS:
-        np.testing.assert_allclose(fast.continuous[name], slow.continuous[name], rtol=0, atol=1e-12)
-        np.testing.assert_allclose(fast.ticks[name], slow.ticks[name], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(fast.max_joint_error, slow.max_joint_error, rtol=0, atol=1e-12)
+    assert_engines_agree(fast, slow, WINDOWS)
     np.testing.assert_allclose(fast.theta_hat, slow.theta_hat, rtol=THETA_RTOL, atol=0)
 
 

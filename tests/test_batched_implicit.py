@@ -7,9 +7,9 @@ import importlib.util
 
 import numpy as np
 import pytest
+from numerics import circle_scenario
 
 from scara_pin.control.implicit_sliding import ImplicitTerminalSlidingController
-from scara_pin.control.references import JointReference, TabulatedReference
 from scara_pin.exceptions import ImplicitSolverError, InvalidInputError
 from scara_pin.model.perturbations import Payload
 from scara_pin.model.scara import load_real_scara
@@ -19,7 +19,7 @@ from scara_pin.sim import batched_numba, metrics, random_plants, scara_plant, si
 from scara_pin.sim.batched import BatchPlants, simulate_batch
 from scara_pin.sim.batched_control import batched_controller
 from scara_pin.sim.batched_implicit import BatchedImplicitSliding
-from scara_pin.study.scenarios import initial_state, make_controller, paper_scenarios
+from scara_pin.study.scenarios import make_controller
 
 DURATION = 0.5  # long enough to matter: the transient and the start of tracking on the circle
 WINDOWS = {"transient": (0.0, 0.25), "late": (0.25, 0.5)}
@@ -29,10 +29,7 @@ NAMES = ("ITSM", "ITSM-tuned")
 @pytest.fixture(scope="module")
 def circle(scara):
     """The paper's circle over DURATION, its offset initial state, and the scenario."""
-    sc = {s.name: s for s in paper_scenarios()}["circle/main/ITSM"]
-    ref = JointReference(robot=scara, path=sc.path, elbow=sc.elbow)
-    q0, v0 = initial_state(scara, sc, ref)
-    return TabulatedReference(ref, DURATION, sc.dt), q0, v0, sc
+    return circle_scenario(scara, DURATION, "ITSM")
 
 
 @pytest.fixture(scope="module")
