@@ -17,12 +17,10 @@ from __future__ import annotations
 
 import numba as nb
 
-#: The fast-math licence of ``_numba_kernels.FAST`` (FMA contraction only), repeated: that
-#: module imports this one.
-FAST = {"contract"}
+from ._numba_options import JIT
 
 
-@nb.njit(inline="always", cache=True, fastmath=FAST)
+@nb.njit(inline="always", **JIT)
 def adapt(s, y, adaptation, theta_hat):
     """θ̂ ← clip(θ̂ − step ∘ (Yᵀ s), lower, upper) in place; ``adaptation`` = (step, lower, upper), each (11,)."""
     step, lower, upper = adaptation

@@ -33,7 +33,8 @@ import numba as nb
 import numpy as np
 
 from ..control.implicit_step import DIRECT_ITERATIONS, LAMBDA_EVALUATIONS
-from ._numba_newton import EPS, JIT, dual_norm, eigh, gradient, newton, objective, quad, row_rank, sig, solve
+from ._numba_newton import EPS, dual_norm, eigh, gradient, newton, objective, quad, row_rank, sig, solve
+from ._numba_options import JIT
 
 
 @nb.njit(**JIT)

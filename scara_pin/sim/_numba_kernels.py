@@ -19,11 +19,9 @@ from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
 from ._numba_adaptive import adapt
 from ._numba_implicit import implicit_torque, workspace_nb
+from ._numba_options import JIT
 
 d2, d3, g, inv_vs = D2, D3, GRAVITY, 1.0 / VELOCITY_SCALE
-#: LLVM may fuse a·b + c into one FMA (a rounding less; no other fast-math licence: NaN and inf
-#: must still be seen by the divergence checks).
-FAST = {"contract"}
 
 # π/2 to 60 digits, split as C1 + C2 + C3 with C1, C2 of 33 significant bits: k·C1 and k·C2 are
 # exact for |k| < 2^20, so the reduced argument r = x − k π/2 is accurate to an ulp of r.
@@ -42,17 +40,23 @@ S1, S2, S3, S4, S5, S6, S7, S8 = _SIN[1:]
 K1, K2, K3, K4, K5, K6, K7, K8 = _COS[1:]
 
 
-@nb.njit(inline="always", cache=True, fastmath=FAST)
-def sincos(x):
-    """(sin x, cos x) from one reduction to [−π/4, π/4] and two Taylor polynomials (≈ 1 ulp)."""
-    if not abs(x) < _REDUCTION_LIMIT:
-        return math.sin(x), math.cos(x)
+@nb.njit(inline="always", **JIT)
+def _reduced(x):
+    """(sin r, cos r, k mod 4) for x = r + k π/2, |r| ≤ π/4, by the two polynomials (|x| < 1e5)."""
     k = np.rint(x * _TWO_OVER_PI)
     r = ((x - k * _C1) - k * _C2) - k * _C3
     z = r * r
     s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * (S6 + z * (S7 + z * S8)))))))
     c = 1.0 + z * (K1 + z * (K2 + z * (K3 + z * (K4 + z * (K5 + z * (K6 + z * (K7 + z * K8)))))))
-    quadrant = int(k) & 3
+    return s, c, int(k) & 3
+
+
+@nb.njit(inline="always", **JIT)
+def sincos(x):
+    """(sin x, cos x) from one reduction to [−π/4, π/4] and two Taylor polynomials (≈ 1 ulp)."""
+    if not abs(x) < _REDUCTION_LIMIT:
+        return math.sin(x), math.cos(x)
+    s, c, quadrant = _reduced(x)
     if quadrant == 0:
         return s, c
     if quadrant == 1:
@@ -62,7 +66,28 @@ def sincos(x):
     return -c, s
 
 
-@nb.njit(inline="always", cache=True, fastmath=FAST)
+@nb.njit(inline="always", **JIT)
+def sincos_many(x, s, c, n):
+    """s[i], c[i] = :func:`sincos` (x[i]) for i < n, the same arithmetic in a loop LLVM vectorizes.
+
+    The loop body has no branch (the quadrant's signs and swap are selects, an argument beyond
+    the reduction's range is reduced as 0); a second pass gives those arguments libm's values.
+    """
+    for i in range(n):
+        xi = x[i]
+        xr = xi if abs(xi) < _REDUCTION_LIMIT else 0.0
+        sp, cp, quadrant = _reduced(xr)
+        odd = (quadrant & 1) == 1
+        a = cp if odd else sp
+        b = sp if odd else cp
+        s[i] = -a if (quadrant & 2) == 2 else a
+        c[i] = -b if ((quadrant + 1) & 2) == 2 else b
+    for i in range(n):
+        if not abs(x[i]) < _REDUCTION_LIMIT:
+            s[i], c[i] = math.sin(x[i]), math.cos(x[i])
+
+
+@nb.njit(inline="always", **JIT)
 def inverse(q, v, th, out):  # out = C q̇ + G; returns M's entries (batched_dynamics)
     s2, c2 = sincos(q[1])
     s3, c3 = sincos(q[2])
@@ -95,7 +120,7 @@ def inverse(q, v, th, out):  # out = C q̇ + G; returns M's entries (batched_dyn
     return m11, m12, m13, m22, m23, m33, m44
 
 
-@nb.njit(inline="always", cache=True, fastmath=FAST)
+@nb.njit(inline="always", **JIT)
 def deriv(x, tau, th, fv, fc, frictionless, h, out):  # ẋ = (q̇, M⁻¹(τ − h − τ_f))
     m11, m12, m13, m22, m23, m33, m44 = inverse(x[:4], x[4:], th, h)
     for j in range(4):
@@ -118,7 +143,7 @@ def deriv(x, tau, th, fv, fc, frictionless, h, out):  # ẋ = (q̇, M⁻¹(τ �
     out[7] = h[3] / m44
 
 
-@nb.njit(inline="always", cache=True, fastmath=FAST)
+@nb.njit(inline="always", **JIT)
 def regressor_into(q, v, vr, ar, y):
     """Y(q, q̇, q̇r, q̈r) into y (4, 11), its non-zero entries (batched_dynamics.batch_regressor)."""
     s2, c2 = sincos(q[1])
@@ -152,7 +177,7 @@ def regressor_into(q, v, vr, ar, y):
     y[3, 10] = a4 + g
 
 
-@nb.njit(inline="always", cache=True, fastmath=FAST)
+@nb.njit(inline="always", **JIT)
 def tsm_torque(x, qd, vd, ad, arrays, scalars, y, s, v_r, a_r, yts, tau):
     """The explicit TSM (batched_control.BatchedTerminalSliding, diagonal K and K_l) into tau (4,)."""
     lam, alpha, kd, kl, mask, th0 = arrays
@@ -195,7 +220,7 @@ def tsm_torque(x, qd, vd, ad, arrays, scalars, y, s, v_r, a_r, yts, tau):
             tau[i] -= kl[i] * si
 
 
-@nb.njit(parallel=True, cache=True, fastmath=FAST)
+@nb.njit(parallel=True, **JIT)
 def run(
     plants,
     x0,
@@ -238,7 +263,8 @@ def run(
         th, fv, fc = theta[:, b].copy(), fv_all[:, b].copy(), fc_all[:, b].copy()
         x = x0[:, b].copy()
         xs, k1, k2, k3, k4, scratch = np.empty(8), np.empty(8), np.empty(8), np.empty(8), np.empty(8), np.empty(8)
-        tau, acmd, qj, xm = np.empty(4), np.empty(4), np.empty(4), np.empty(8)
+        tau, acmd, xm = np.empty(4), np.empty(4), np.empty(8)
+        qj, angle, sn, cs = np.empty((m, 4)), np.empty(3 * m), np.empty(3 * m), np.empty(3 * m)
         last_above = -1
         y, yts = np.zeros((4, 11)), np.empty(11)
         sv, v_r, a_r = np.empty(4), np.empty(4), np.empty(4)
@@ -322,25 +348,26 @@ def run(
                     break
                 nx[substeps] = x
                 deriv(x, tau, th, fv, fc, frictionless, scratch, nf[substeps])
-            for jj in range(count):  # the fine samples of this tick (the last tick: itself)
-                f = k * m + jj
+            for jj in range(count):  # the fine samples of this tick (the last tick: itself), their joints
                 if last:
                     for c in range(4):
-                        qj[c] = x[c]
+                        qj[jj, c] = x[c]
                 else:
                     i0 = idx[jj]
                     for c in range(4):
-                        qj[c] = w00[jj] * nx[i0, c] + w01[jj] * nx[i0 + 1, c]
-                        qj[c] += hw10[jj] * nf[i0, c] - hw11[jj] * nf[i0 + 1, c]
-                t1 = qj[0]
-                t12 = t1 + qj[1]
-                t123 = t12 + qj[2]
-                ss, cc = sincos(t123)
-                s1, c1 = sincos(t1)
-                s12, c12 = sincos(t12)
+                        qj[jj, c] = w00[jj] * nx[i0, c] + w01[jj] * nx[i0 + 1, c]
+                        qj[jj, c] += hw10[jj] * nf[i0, c] - hw11[jj] * nf[i0 + 1, c]
+                t1 = qj[jj, 0]
+                t12 = t1 + qj[jj, 1]
+                angle[3 * jj], angle[3 * jj + 1], angle[3 * jj + 2] = t1, t12, t12 + qj[jj, 2]
+            sincos_many(angle, sn, cs, 3 * count)  # the link angles' sin and cos at once (vectorised)
+            for jj in range(count):
+                f = k * m + jj
+                s1, s12, ss = sn[3 * jj], sn[3 * jj + 1], sn[3 * jj + 2]
+                c1, c12, cc = cs[3 * jj], cs[3 * jj + 1], cs[3 * jj + 2]
                 dx = bx + kd2 * c1 + kd3 * c12 + (cc * ta - ss * tb) - xf[f, 0]
                 dy = by + kd2 * s1 + kd3 * s12 + (ss * ta + cc * tb) - xf[f, 1]
-                dz = z0 + qj[3] - xf[f, 2]
+                dz = z0 + qj[jj, 3] - xf[f, 2]
                 err = math.sqrt(dx * dx + dy * dy + dz * dz)
                 if err > settle_tol:
                     last_above = f
@@ -350,7 +377,7 @@ def run(
                     if jj == 0 and tick_lo[w] <= k < tick_hi[w] and err > tick[w]:
                         tick[w] = err
                 for c in range(4):
-                    e = abs(qj[c] - qf[f, c])
+                    e = abs(qj[jj, c] - qf[f, c])
                     if e > jmax[c]:
                         jmax[c] = e
         for w in range(nw):

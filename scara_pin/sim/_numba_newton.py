@@ -20,9 +20,9 @@ import math
 import numba as nb
 import numpy as np
 
-FAST = {"contract"}  # as _numba_kernels.FAST: FMA, no other fast-math licence
+from ._numba_options import JIT
+
 EPS = float(np.finfo(float).eps)
-JIT = {"cache": True, "fastmath": FAST}
 
 
 @nb.njit(inline="always", **JIT)
