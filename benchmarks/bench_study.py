@@ -129,7 +129,8 @@ def main() -> None:
     label = f"{args.runs} plants × {len(args.controllers.split(','))} controllers × {args.duration:g} s"
     ticks = args.runs * len(args.controllers.split(",")) * args.duration * 1000.0
     starts = [] if args.no_end_to_end else [("warm", None)] if args.quick else [("cold", "new"), ("warm", None)]
-    end_to_end(min(args.runs, 50), args.controllers, 0.1, 1, None)  # fills the default cache
+    if starts:
+        end_to_end(min(args.runs, 50), args.controllers, 0.1, 1, None)  # fills the default cache
     for name, cache in starts:
         with tempfile.TemporaryDirectory(prefix="numba-cache-") as empty:
             wall = end_to_end(args.runs, args.controllers, args.duration, args.workers, empty if cache else None)

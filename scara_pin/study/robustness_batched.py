@@ -17,7 +17,7 @@ run:
   joint's, as :func:`~scara_pin.study.tables.chattering` reads them.
 
 The numbers agree with the ``simulate`` engine's to rounding, not bit for bit (docs/batched.md,
-``tests/test_robustness_batched.py``). A plant that diverges is its rows' status: "diverged",
+``tests/test_robustness.py``). A plant that diverges is its rows' status: "diverged",
 or "JointLimitError" for a joint beyond its position limit (``simulate``'s exception name), with
 the time, joint and reason in ``error``; the others of the chunk go on.
 """
