@@ -262,7 +262,7 @@ def run(
     for b in nb.prange(theta.shape[1]):
         th, fv, fc = theta[:, b].copy(), fv_all[:, b].copy(), fc_all[:, b].copy()
         x = x0[:, b].copy()
-        xs, k1, k2, k3, k4, scratch = np.empty(8), np.empty(8), np.empty(8), np.empty(8), np.empty(8), np.empty(8)
+        xs, kk, scratch, ks = np.empty(8), np.empty(8), np.empty(8), np.empty((3, 8))
         tau, acmd, xm = np.empty(4), np.empty(4), np.empty(8)
         qj, angle, sn, cs = np.empty((m, 4)), np.empty(3 * m), np.empty(3 * m), np.empty(3 * m)
         last_above = -1
@@ -317,21 +317,26 @@ def run(
             last = k == n - 1
             count = 1 if last else m
             if not last:
-                for i in range(substeps):
-                    deriv(x, tau, th, fv, fc, frictionless, scratch, k1)
-                    nx[i], nf[i] = x, k1
-                    for c in range(8):
-                        xs[c] = x[c] + half_h * k1[c]
-                    deriv(xs, tau, th, fv, fc, frictionless, scratch, k2)
-                    for c in range(8):
-                        xs[c] = x[c] + half_h * k2[c]
-                    deriv(xs, tau, th, fv, fc, frictionless, scratch, k3)
-                    for c in range(8):
-                        xs[c] = x[c] + h * k3[c]
-                    deriv(xs, tau, th, fv, fc, frictionless, scratch, k4)
+                # The 4 substeps · 4 RK4 stages, then ẋ at the tick's end (the Hermite node), as one loop:
+                # deriv is inlined once, not five times (the cold compile 174 s -> 70 s, docs/batched.md)
+                for e in range(4 * substeps + 1):
+                    i, st = e // 4, e % 4
+                    if st == 0:
+                        for c in range(8):
+                            xs[c] = x[c]
+                    deriv(xs, tau, th, fv, fc, frictionless, scratch, kk)
+                    if st < 3:
+                        a = h if st == 2 else half_h
+                        for c in range(8):
+                            ks[st, c] = kk[c]
+                            xs[c] = x[c] + a * kk[c]
+                        if st == 0:
+                            for c in range(8):
+                                nx[i, c], nf[i, c] = x[c], kk[c]
+                        continue
                     finite = True
                     for c in range(8):
-                        x[c] = x[c] + sixth_h * (k1[c] + k4[c] + 2.0 * (k2[c] + k3[c]))
+                        x[c] = x[c] + sixth_h * (ks[0, c] + kk[c] + 2.0 * (ks[1, c] + ks[2, c]))
                         finite = finite and math.isfinite(x[c])
                     if check_limits and finite and code == 0:
                         for j in range(4):
@@ -346,8 +351,6 @@ def run(
                         break
                 if code:
                     break
-                nx[substeps] = x
-                deriv(x, tau, th, fv, fc, frictionless, scratch, nf[substeps])
             for jj in range(count):  # the fine samples of this tick (the last tick: itself), their joints
                 if last:
                     for c in range(4):
