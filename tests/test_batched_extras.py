@@ -162,19 +162,22 @@ def test_a_kernel_cache_compiled_from_other_sources_is_flushed(tmp_path) -> None
 
     class Cache:
         _cache_path = str(tmp_path)
-        flushed = 0
-
-        def flush(self) -> None:
-            self.flushed += 1
 
     class Dispatcher:
         _cache = Cache()
 
+    # every _numba_* function's index goes (numba checks a function against its own file only)
+    engine = ["_numba_kernels.run-223.py311.nbi", "_numba_newton.solve-34.py311.nbi", "_numba_implicit_c.x-9.py311.nbi"]
+    for name in [*engine, "other.f-1.py311.nbi", "_numba_kernels.run-223.py311.1.nbc"]:
+        (tmp_path / name).write_text("")
     stamp = tmp_path / batched_numba._STAMP
     stamp.write_text("compiled from older sources\n")
     batched_numba.refresh_cache(Dispatcher)
-    assert Dispatcher._cache.flushed == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [batched_numba._STAMP, "other.f-1.py311.nbi", "_numba_kernels.run-223.py311.1.nbc"]
+    )
     assert stamp.read_text().strip() == batched_numba.sources_digest()
     batched_numba._refreshed.discard(str(tmp_path))
+    (tmp_path / engine[0]).write_text("")
     batched_numba.refresh_cache(Dispatcher)  # the same sources: the cache is kept
-    assert Dispatcher._cache.flushed == 1
+    assert (tmp_path / engine[0]).is_file()

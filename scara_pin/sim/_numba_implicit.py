@@ -19,9 +19,10 @@ scratch (:func:`workspace_nb`, once a plant: no allocation per tick). What diffe
 A step that does not converge returns False (the kernel records "implicit step did not
 converge" for that plant and goes on with the others); nothing raises inside the kernel.
 
-Numba's disk cache keys each kernel on its own file's time stamp: ``_numba_kernels.run``,
-which calls :func:`implicit_torque`, is not recompiled when only this file changes. After an
-edit here, touch ``_numba_kernels.py`` (or delete ``scara_pin/sim/__pycache__/*.nbi``).
+The kernel calls :func:`implicit_torque` through the C function of ``_numba_implicit_c`` by
+its address. Numba's disk cache keys each function on its own file's time stamp only;
+:func:`scara_pin.sim.batched_numba.refresh_cache` empties every ``_numba_*`` function's cache
+when any of their sources changes.
 """
 
 # ruff: noqa: ANN001, ANN202, PLR0913  (numba kernels: numba types the arguments at the call)
@@ -36,11 +37,15 @@ from ..control.implicit_step import DIRECT_ITERATIONS, LAMBDA_EVALUATIONS
 from ._numba_newton import EPS, dual_norm, eigh, gradient, newton, objective, quad, row_rank, sig, solve
 from ._numba_options import JIT
 
+#: The shapes of :func:`workspace_nb`'s arrays (the C function of ``_numba_implicit_c`` rebuilds them).
+WORKSPACE_SHAPES = ((24, 4), (14, 4, 4), (11,), (4, 11), (8,))
+_W0, _W1, _W2, _W3, _W4 = WORKSPACE_SHAPES
+
 
 @nb.njit(**JIT)
 def workspace_nb():
     """Scratch of one plant: vectors (24, 4), matrices (14, 4, 4), (11,), (4, 11) and 8 row flags."""
-    return np.zeros((24, 4)), np.zeros((14, 4, 4)), np.zeros(11), np.zeros((4, 11)), np.zeros(8, np.int64)
+    return np.zeros(_W0), np.zeros(_W1), np.zeros(_W2), np.zeros(_W3), np.zeros(_W4, np.int64)
 
 
 @nb.njit(**JIT)

@@ -18,7 +18,8 @@ import numpy as np
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
 from ._numba_adaptive import adapt
-from ._numba_implicit import implicit_torque, workspace_nb
+from ._numba_ccall import call_c
+from ._numba_implicit import workspace_nb
 from ._numba_options import JIT
 
 d2, d3, g, inv_vs = D2, D3, GRAVITY, 1.0 / VELOCITY_SCALE
@@ -244,6 +245,7 @@ def run(
     theta_out,
     tau_out,
     last_out,
+    implicit_address,
 ):
     theta, fv_all, fc_all = plants
     qr, vr, ar = refs
@@ -256,6 +258,7 @@ def run(
     tsm_arrays, tsm_scalars, implicit = tsm
     noise, limit, settle_tol, first, noisy = options
     lam, alpha, kd, kl, mask, _ = tsm_arrays
+    _, itk, itkl, imask, idt, ir, itrho, itol, iterations, has_kl = implicit
     n, nw = qr.shape[0], fine_lo.shape[0]
     h = dt / substeps
     half_h, sixth_h = 0.5 * h, h / 6.0
@@ -272,7 +275,7 @@ def run(
         nx, nf = np.empty((substeps + 1, 8)), np.empty((substeps + 1, 8))
         cont, tick, jmax = np.full(nw, -np.inf), np.full(nw, -np.inf), np.zeros(4)
         code, when, joint = 0, math.nan, -1
-        iwork = workspace_nb()
+        w0, w1, w2, w3, w4 = workspace_nb()  # the plant's own (its last σ in w0[20])
         for k in range(n):
             t = dt * k
             for j in range(4):
@@ -288,9 +291,10 @@ def run(
                 tsm_torque(xm, qr[k], vr[k], ar[k], arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
                 if law == 3:
                     adapt(sv, y, adaptation, th_hat)
-                elif law == 2:  # ITSM: K = K_l = 0, ρ = 0 above left Y θ0 and s_k; then σ (_numba_implicit)
-                    mm = inverse(xm[:4], xm[4:], implicit[0], acmd)
-                    if not implicit_torque(mm, sv, y, implicit, tau, iwork):
+                elif law == 2:  # ITSM: K = K_l = 0, ρ = 0 above left Y θ0 and s_k; then σ (_numba_implicit_c)
+                    m11, m12, m13, m22, m23, m33, m44 = inverse(xm[:4], xm[4:], implicit[0], acmd)
+                    step = (m11, m12, m13, m22, m23, m33, m44, sv, y, itk, itkl, imask, idt, ir, itrho, itol)
+                    if call_c(implicit_address, step + (iterations, has_kl, tau, w0, w1, w2, w3, w4)) == 0:
                         code, when, joint = 5, t, -1
                         break
             else:

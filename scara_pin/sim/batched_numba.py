@@ -18,7 +18,8 @@ K_l (the variants of :class:`~scara_pin.sim.batched_control.BatchedTerminalSlidi
 ``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, ``_numba_adaptive``);
 the implicit TSM (every variant of
 :class:`~scara_pin.sim.batched_implicit.BatchedImplicitSliding`; its step in
-:mod:`scara_pin.sim._numba_implicit`, a plant whose step does not converge recorded with
+:mod:`scara_pin.sim._numba_implicit`, compiled apart as a C function that the kernel calls by
+address (:func:`implicit_address`), a plant whose step does not converge recorded with
 reason 5); anything else runs on the numpy engine.
 
 Numba is imported on the first call of :func:`run_kernel`, which compiles the kernel or loads it
@@ -74,11 +75,14 @@ def sources_digest() -> str:
 
 
 def refresh_cache(dispatcher: object) -> None:
-    """Empty the kernel's disk cache if what it was compiled from has changed (:data:`_STAMP`).
+    """Empty the compiled engine's disk cache if what it was compiled from has changed (:data:`_STAMP`).
 
-    Once a process. The stamp beside numba's index holds :func:`sources_digest` of the sources
-    the cached code was compiled from; when it differs the cache index is flushed (numba then
-    compiles and saves anew) and the stamp rewritten (a temporary file renamed into place).
+    Once a process, before the kernel or the implicit step's C function is compiled or loaded.
+    The stamp beside numba's index files (in ``dispatcher``'s cache directory, where every
+    ``_numba_*`` function's cache is) holds :func:`sources_digest` of the sources the cached
+    code was compiled from; when it differs, every ``_numba_*`` function's index is deleted
+    (numba then compiles and saves anew: it checks a function against its own file only, not
+    against the functions it calls) and the stamp rewritten (a temporary file renamed into place).
     """
     cache = getattr(dispatcher, "_cache", None)
     where = getattr(cache, "_cache_path", None)
@@ -88,12 +92,34 @@ def refresh_cache(dispatcher: object) -> None:
     digest = sources_digest()
     old = stamp.read_text().strip() if stamp.is_file() else None
     if old != digest:
-        cache.flush()
+        for index in Path(where).glob("_numba_*.nbi"):
+            index.unlink(missing_ok=True)
         stamp.parent.mkdir(parents=True, exist_ok=True)
         tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}.tmp")
         tmp.write_text(digest + "\n")
         os.replace(tmp, stamp)
     _refreshed.add(where)
+
+
+def _kernels() -> object:
+    """The kernel module (numba imported), its disk cache checked against the sources (:func:`refresh_cache`)."""
+    require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
+    kernels = require("scara_pin.sim._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
+    refresh_cache(kernels.run)
+    return kernels
+
+
+def implicit_address() -> int:
+    """The address of the implicit step's C function (``_numba_implicit_c``), compiled or loaded from the cache.
+
+    The first call in a process imports that module, which compiles the step (about 26 s,
+    docs/batched.md) unless numba's cache holds it; the kernel's own compilation does not
+    need it, so a cold study compiles the two on two workers at once
+    (:func:`scara_pin.study.robustness_batched.warm_up`).
+    """
+    _kernels()  # the cache refreshed before the C function loads from it
+    step = require("scara_pin.sim._numba_implicit_c", "fast", purpose="the implicit TSM's compiled step")
+    return int(step.implicit_c.address)
 
 
 def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, adaptation, extras, b) -> tuple:  # noqa: ANN001
@@ -104,9 +130,8 @@ def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt
     the ATSM's final θ̂ (11, B) or None for another law, the tick torques (B, N', 4) [N·m | N]
     or None, the last fine sample above the settling tolerance (B,), −1 for none).
     """
-    require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
-    kernels = require("scara_pin.sim._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
-    refresh_cache(kernels.run)
+    kernels = _kernels()
+    address = implicit_address() if ints[4] == 2 else 0
     nw = len(spans[0])
     noise, first, tolerance, limit = extras
     n = len(refs[0])
@@ -125,7 +150,7 @@ def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt
     adaptive = ints[4] == 3
     theta_out = np.empty((11, b if adaptive else 1))
     args = (plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, adaptation, options)
-    kernels.run(*args, *out, codes, theta_out, taus, last)
+    kernels.run(*args, *out, codes, theta_out, taus, last, address)
     return (*out, codes, theta_out if adaptive else None, taus if first is not None else None, last)
 
 
@@ -178,7 +203,8 @@ def implicit_parameters(law: object) -> tuple:
         mask[law.columns] = 1.0
     dt = float(law.dt)
     return (
-        law.theta_model[:, 0].copy(), dt * law.k_diag, dt * law.k_linear, mask, dt, float(law.r),
+        law.theta_model[:, 0].copy(), np.ascontiguousarray(dt * law.k_diag), np.ascontiguousarray(dt * law.k_linear),
+        mask, dt, float(law.r),
         dt * law.rho, float(law.tolerance), int(law.max_iterations), bool(np.any(law.k_linear)),
     )  # fmt: skip
 
