@@ -288,3 +288,32 @@ def test_the_command_line_runs_a_study_and_names_bad_options(tmp_path):
     ]:
         code, out, err = _cli(args + bad)
         assert code == 2 and err.count("\n") == 1 and flag in err, (bad, err)
+
+
+def test_the_warm_ups_compile_kernel_and_implicit_step_on_two_workers():
+    pytest.importorskip("numba")
+    distributed = pytest.importorskip("distributed")
+    with_itsm = Settings(**{**STUDY, "controllers": ("CTC", "ITSM-tuned")})
+    without = Settings(**{**STUDY, "controllers": ("CTC", "TSM")})
+    assert robustness_batched.implicit_laws(with_itsm) and not robustness_batched.implicit_laws(without)
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=50
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        futures = robustness._warm_ups(client, with_itsm, run_chunk)
+        assert [f.result() for f in futures] == [None, None]
+        where = client.who_has(futures)
+        assert len({w for f in futures for w in where[f.key]}) == 2  # one part a worker
+        assert len(robustness._warm_ups(client, without, run_chunk)) == 1  # no implicit step to compile
+        assert robustness._warm_ups(client, with_itsm, lambda settings, runs: []) == []  # another runner
+    numpy_engine = Settings(**{**STUDY, "controllers": ("CTC", "ITSM"), "engine": "numpy"})
+    assert robustness._warm_ups(None, numpy_engine, run_chunk) == []
+
+
+def test_a_warm_up_of_another_part_is_refused():
+    settings = Settings(**{**STUDY, "controllers": ("CTC", "TSM")})
+    with pytest.raises(InvalidInputError) as info:
+        robustness_batched.warm_up(settings, "everything")
+    assert info.value.argument == "part"

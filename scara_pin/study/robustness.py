@@ -37,6 +37,7 @@ from ..sim import batched_numba
 from ..sim.actuators import TorqueLimit
 from ..sim.batched_control import batched_controller
 from ..sim.results import SimulationResult
+from .robustness_batched import implicit_laws, warm_up
 from .robustness_options import CONTROLLER_NAMES, Settings
 from .robustness_runs import COLUMNS, METRICS, base_scenario, measurement_noise, run_chunk, run_plant
 from .scenarios import make_controller, run_scenario, with_changes
@@ -144,11 +145,42 @@ def _task(runner: Runner, settings: Settings, runs: list[int]) -> bytes:
     return _parquet(runner(settings, runs))
 
 
-def _worker_task(runner: Runner, settings: Settings, runs: list[int]) -> bytes:
-    """:func:`_task` on a Dask worker: one numba thread, since the workers are the parallelism."""
+def _one_thread(settings: Settings) -> None:
+    """One numba thread in a Dask worker, since the workers are the parallelism."""
     if settings.engine == "numba":
         require("numba", "fast", purpose="the batched simulator's compiled engine").set_num_threads(1)
+
+
+def _worker_task(runner: Runner, settings: Settings, runs: list[int], after: object = ()) -> bytes:
+    """:func:`_task` on a Dask worker (``after``: the warm-ups' results, which it waits for)."""
+    _one_thread(settings)
     return _task(runner, settings, runs)
+
+
+def _warm_task(settings: Settings, part: str) -> None:
+    """:func:`~scara_pin.study.robustness_batched.warm_up` on a Dask worker."""
+    _one_thread(settings)
+    warm_up(settings, part)
+
+
+def _warm_ups(client: object, settings: Settings, runner: Runner) -> list:
+    """Futures compiling the kernel and the implicit step on two different workers, before any chunk.
+
+    Numba's cache is shared by the workers of one machine: from a cold cache each worker would
+    compile both, one after the other (about 70 s). Here one compiles the kernel (about 44 s)
+    while another compiles the implicit step (about 26 s), the chunks wait for both, then
+    every worker loads the two from the cache (under a second). None for another engine or
+    runner; from a warm cache the warm-ups only load.
+    """
+    if runner is not run_chunk or settings.engine != "numba":
+        return []
+    parts = ("kernel", "implicit") if implicit_laws(settings) else ("kernel",)
+    workers = sorted(client.scheduler_info().get("workers", {}))
+    futures = []
+    for i, part in enumerate(parts):
+        where = {"workers": [workers[i % len(workers)]], "allow_other_workers": True} if workers else {}
+        futures.append(client.submit(_warm_task, settings, part, pure=False, **where))
+    return futures
 
 
 def preflight(settings: Settings, nominal: object) -> None:
@@ -303,7 +335,8 @@ def run_study(
         if client is None:
             done: Iterable = ((c, _task(runner, settings, list(c))) for c in todo)
         else:
-            futures = {client.submit(_worker_task, runner, settings, list(c), pure=False): c for c in todo}
+            warm = _warm_ups(client, settings, runner)
+            futures = {client.submit(_worker_task, runner, settings, list(c), warm, pure=False): c for c in todo}
             done = ((futures[f], f.result()) for f in require("distributed", STUDY).as_completed(futures))
         for chunk, data in progress(done, total=len(todo)) if progress is not None else done:
             manifest.write(chunk_name(chunk), data)

@@ -24,6 +24,7 @@ the time, joint and reason in ``error``; the others of the chunk go on.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 
@@ -32,8 +33,11 @@ import numpy as np
 from ..control.references import JointReference, TabulatedReference
 from ..exceptions import InvalidInputError
 from ..model.scara import load_scara
+from ..sim import batched_numba
 from ..sim.actuators import TorqueLimit
 from ..sim.batched import simulate_batch
+from ..sim.batched_control import batched_controller
+from ..sim.batched_implicit import BatchedImplicitSliding
 from ..sim.batched_plants import BatchNoise, BatchPlants, BatchResult
 from ..sim.chatter import tick_summary
 from ..sim.metrics import CORNER_WINDOW, STATIONARY_WINDOW, TRANSIENT_WINDOW
@@ -143,4 +147,31 @@ def run_chunk_batched(settings: Settings, runs: Sequence[int]) -> list[dict[str,
     return rows
 
 
-__all__ = ["STATUS", "metric_windows", "run_chunk_batched"]
+def implicit_laws(settings: Settings) -> bool:
+    """Whether one of the settings' controllers runs the implicit TSM (ITSM, ITSM-tuned)."""
+    nominal, scenario = load_scara(), base_scenario(settings)
+    controllers = (make_controller(nominal, with_changes(scenario, controller=n)) for n in settings.controllers)
+    return any(isinstance(batched_controller(c), BatchedImplicitSliding) for c in controllers)
+
+
+def warm_up(settings: Settings, part: str) -> None:
+    """Compile, or load from numba's cache, one part of the compiled engine in this process.
+
+    ``part`` ``"kernel"``: the kernel (``_numba_kernels.run``), by run 0 under CTC (the rows
+    thrown away), which does not need the implicit step; ``"implicit"``: the implicit step's C
+    function (:func:`~scara_pin.sim.batched_numba.implicit_address`). A cold study runs the two
+    on two workers at once (:func:`scara_pin.study.robustness.run_study`): about 44 s and 26 s
+    instead of 70 s one after the other (docs/batched.md, "Compile time").
+
+    Raises:
+        InvalidInputError: ``part`` not one of the two.
+    """
+    if part == "implicit":
+        batched_numba.implicit_address()
+    elif part == "kernel":
+        run_chunk_batched(dataclasses.replace(settings, controllers=("CTC",)), [0])
+    else:
+        raise InvalidInputError("part", part, "'kernel' or 'implicit'")
+
+
+__all__ = ["STATUS", "implicit_laws", "metric_windows", "run_chunk_batched", "warm_up"]
