@@ -120,7 +120,7 @@ def main() -> None:
     parser.add_argument("--controllers", default=CONTROLLERS, help=f"the study's controllers [{CONTROLLERS}]")
     parser.add_argument("--duration", type=float, default=3.0, help="simulated time a run [s] [3]")
     parser.add_argument("--workers", type=int, default=2, help="worker processes [2]")
-    parser.add_argument("--quick", action="store_true", help="the warm end-to-end run only, and smaller growth curves")
+    parser.add_argument("--quick", action="store_true", help="smaller growth curves (both end-to-end starts still run)")
     parser.add_argument("--no-growth", action="store_true", help="skip the growth curves")
     parser.add_argument("--no-end-to-end", action="store_true", help="skip the end-to-end study")
     parser.add_argument("--figure", type=Path, help="write the growth curves' figure here (PNG)")
@@ -128,7 +128,7 @@ def main() -> None:
     print(f"robustness study end to end · {machine()}")
     label = f"{args.runs} plants × {len(args.controllers.split(','))} controllers × {args.duration:g} s"
     ticks = args.runs * len(args.controllers.split(",")) * args.duration * 1000.0
-    starts = [] if args.no_end_to_end else [("warm", None)] if args.quick else [("cold", "new"), ("warm", None)]
+    starts = [] if args.no_end_to_end else [("cold", "new"), ("warm", None)]  # the target includes compilation
     if starts:
         end_to_end(min(args.runs, 50), args.controllers, 0.1, 1, None)  # fills the default cache
     for name, cache in starts:
