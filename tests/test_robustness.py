@@ -19,6 +19,7 @@ pytest.importorskip("pyarrow")
 from scara_pin import cli
 from scara_pin._outputs import verify
 from scara_pin.exceptions import InvalidInputError, SimulationDivergedError
+from scara_pin.model.scara import load_scara
 from scara_pin.study import robustness, robustness_batched, robustness_runs
 from scara_pin.study.robustness_options import Settings
 from scara_pin.study.robustness_runs import PARAMETERS, run_chunk
@@ -295,21 +296,23 @@ def test_the_warm_ups_compile_kernel_and_implicit_step_on_two_workers():
     distributed = pytest.importorskip("distributed")
     with_itsm = Settings(**{**STUDY, "controllers": ("CTC", "ITSM-tuned")})
     without = Settings(**{**STUDY, "controllers": ("CTC", "TSM")})
-    assert robustness_batched.implicit_laws(with_itsm) and not robustness_batched.implicit_laws(without)
+    nominal = load_scara()
+    assert robustness_batched.implicit_laws(with_itsm, nominal)
+    assert not robustness_batched.implicit_laws(without, nominal)
     with (
         distributed.LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=50
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
-        futures = robustness._warm_ups(client, with_itsm, run_chunk)
+        futures = robustness._warm_ups(client, with_itsm, run_chunk, nominal)
         assert [f.result() for f in futures] == [None, None]
         where = client.who_has(futures)
         assert len({w for f in futures for w in where[f.key]}) == 2  # one part a worker
-        assert len(robustness._warm_ups(client, without, run_chunk)) == 1  # no implicit step to compile
-        assert robustness._warm_ups(client, with_itsm, lambda settings, runs: []) == []  # another runner
+        assert len(robustness._warm_ups(client, without, run_chunk, nominal)) == 1  # no implicit step to compile
+        assert robustness._warm_ups(client, with_itsm, lambda settings, runs: [], nominal) == []  # another runner
     numpy_engine = Settings(**{**STUDY, "controllers": ("CTC", "ITSM"), "engine": "numpy"})
-    assert robustness._warm_ups(None, numpy_engine, run_chunk) == []
+    assert robustness._warm_ups(None, numpy_engine, run_chunk, nominal) == []
 
 
 def test_a_warm_up_of_another_part_is_refused():

@@ -22,7 +22,7 @@ _F, _P, _I = types.float64, types.CPointer(types.float64), types.int64
 #: iteration budget, K_l ≠ 0, τ, the workspace's 5 arrays) → 1 (converged) or 0. Arrays by their
 #: data pointers, C order, the shapes of :func:`implicit_torque`'s arguments.
 SIGNATURE = types.int64(*(_F,) * 7, *(_P,) * 5, *(_F,) * 4, _I, _I, *(_P,) * 5, types.CPointer(types.int64))
-S0, S1, S2, S3, S4 = WORKSPACE_SHAPES
+_S0, _S1, _S2, _S3, _S4 = WORKSPACE_SHAPES
 
 
 @nb.cfunc(SIGNATURE, **JIT)
@@ -54,8 +54,9 @@ def implicit_c(
 ):
     """:func:`implicit_torque` on arrays given by pointer: τ += M̂ (σ − s_k)/T; 1 if the step converged."""
     mask = nb.carray(pmask, 11)
+    # params[0], θ̂ of M̂, is the kernel's (it computes M̂ itself): any (11,) array stands in
     params = (mask, nb.carray(ptk, 4), nb.carray(ptkl, (4, 4)), mask, dt, r, trho, tol, iters, has_kl != 0)
-    work = (nb.carray(w0, S0), nb.carray(w1, S1), nb.carray(w2, S2), nb.carray(w3, S3), nb.carray(w4, S4))
+    work = (nb.carray(w0, _S0), nb.carray(w1, _S1), nb.carray(w2, _S2), nb.carray(w3, _S3), nb.carray(w4, _S4))
     mm = (m11, m12, m13, m22, m23, m33, m44)
     ok = implicit_torque(mm, nb.carray(ps, 4), nb.carray(py, (4, 11)), params, nb.carray(ptau, 4), work)
     return 1 if ok else 0

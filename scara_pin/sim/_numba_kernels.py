@@ -321,7 +321,7 @@ def run(
             last = k == n - 1
             count = 1 if last else m
             if not last:
-                # The 4 substeps · 4 RK4 stages, then ẋ at the tick's end (the Hermite node), as one loop:
+                # Each substep's 4 RK4 stages, then ẋ at the tick's end (the Hermite node), as one loop:
                 # deriv is inlined once, not five times (the cold compile 174 s -> 70 s, docs/batched.md)
                 for e in range(4 * substeps + 1):
                     i, st = e // 4, e % 4

@@ -35,9 +35,8 @@ from ..exceptions import InvalidInputError
 from ..model.scara import load_scara
 from ..sim import batched_numba
 from ..sim.actuators import TorqueLimit
-from ..sim.batched_control import batched_controller
 from ..sim.results import SimulationResult
-from .robustness_batched import implicit_laws, warm_up
+from .robustness_batched import batched_laws, implicit_laws, warm_up
 from .robustness_options import CONTROLLER_NAMES, Settings
 from .robustness_runs import COLUMNS, METRICS, base_scenario, measurement_noise, run_chunk, run_plant
 from .scenarios import make_controller, run_scenario, with_changes
@@ -163,7 +162,7 @@ def _warm_task(settings: Settings, part: str) -> None:
     warm_up(settings, part)
 
 
-def _warm_ups(client: object, settings: Settings, runner: Runner) -> list:
+def _warm_ups(client: object, settings: Settings, runner: Runner, nominal: object) -> list:
     """Futures compiling the kernel and the implicit step on two different workers, before any chunk.
 
     Numba's cache is shared by the workers of one machine: from a cold cache each worker would
@@ -174,7 +173,7 @@ def _warm_ups(client: object, settings: Settings, runner: Runner) -> list:
     """
     if runner is not run_chunk or settings.engine != "numba":
         return []
-    parts = ("kernel", "implicit") if implicit_laws(settings) else ("kernel",)
+    parts = ("kernel", "implicit") if implicit_laws(settings, nominal) else ("kernel",)
     workers = sorted(client.scheduler_info().get("workers", {}))
     futures = []
     for i, part in enumerate(parts):
@@ -194,9 +193,7 @@ def preflight(settings: Settings, nominal: object) -> None:
         return
     if settings.engine == "numba":
         require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
-    scenario = base_scenario(settings)
-    for name in settings.controllers:
-        law = batched_controller(make_controller(nominal, with_changes(scenario, controller=name)))
+    for name, law in batched_laws(settings, nominal).items():
         if settings.engine == "numba":
             try:
                 batched_numba.check_law(law, False)
@@ -335,7 +332,7 @@ def run_study(
         if client is None:
             done: Iterable = ((c, _task(runner, settings, list(c))) for c in todo)
         else:
-            warm = _warm_ups(client, settings, runner)
+            warm = _warm_ups(client, settings, runner, nominal)
             futures = {client.submit(_worker_task, runner, settings, list(c), warm, pure=False): c for c in todo}
             done = ((futures[f], f.result()) for f in require("distributed", STUDY).as_completed(futures))
         for chunk, data in progress(done, total=len(todo)) if progress is not None else done:

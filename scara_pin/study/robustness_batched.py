@@ -32,6 +32,7 @@ import numpy as np
 
 from ..control.references import JointReference, TabulatedReference
 from ..exceptions import InvalidInputError
+from ..model.robot import Robot
 from ..model.scara import load_scara
 from ..sim import batched_numba
 from ..sim.actuators import TorqueLimit
@@ -147,11 +148,18 @@ def run_chunk_batched(settings: Settings, runs: Sequence[int]) -> list[dict[str,
     return rows
 
 
-def implicit_laws(settings: Settings) -> bool:
+def batched_laws(settings: Settings, nominal: Robot) -> dict[str, object]:
+    """Each of the settings' controllers as its batched law, by name, on the nominal model ``nominal``."""
+    scenario = base_scenario(settings)
+    return {
+        name: batched_controller(make_controller(nominal, with_changes(scenario, controller=name)))
+        for name in settings.controllers
+    }
+
+
+def implicit_laws(settings: Settings, nominal: Robot) -> bool:
     """Whether one of the settings' controllers runs the implicit TSM (ITSM, ITSM-tuned)."""
-    nominal, scenario = load_scara(), base_scenario(settings)
-    controllers = (make_controller(nominal, with_changes(scenario, controller=n)) for n in settings.controllers)
-    return any(isinstance(batched_controller(c), BatchedImplicitSliding) for c in controllers)
+    return any(isinstance(law, BatchedImplicitSliding) for law in batched_laws(settings, nominal).values())
 
 
 def warm_up(settings: Settings, part: str) -> None:
@@ -174,4 +182,4 @@ def warm_up(settings: Settings, part: str) -> None:
         raise InvalidInputError("part", part, "'kernel' or 'implicit'")
 
 
-__all__ = ["STATUS", "implicit_laws", "metric_windows", "run_chunk_batched", "warm_up"]
+__all__ = ["STATUS", "batched_laws", "implicit_laws", "metric_windows", "run_chunk_batched", "warm_up"]
