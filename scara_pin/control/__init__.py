@@ -11,6 +11,7 @@ from .implicit_sliding import ImplicitTerminalSlidingController
 from .implicit_step import ImplicitStep, implicit_sliding_step
 from .paths import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, Circle, Hold, Polyline, TaskPath
 from .references import JointReference, JointSine, TabulatedReference, hold, joint_reference
+from .registry import Entry, Law, build, catalogue, entry, law_of, register
 from .terminal_sliding import (
     DEFAULT_EPSILON,
     PAPER_K,
@@ -23,6 +24,13 @@ from .terminal_sliding import (
 )
 
 __all__ = [
+    "Entry",
+    "Law",
+    "build",
+    "catalogue",
+    "entry",
+    "law_of",
+    "register",
     "DEFAULT_ADAPTATION_RATE",
     "DEFAULT_EPSILON",
     "PAPER_CIRCLE",

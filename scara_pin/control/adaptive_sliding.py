@@ -57,7 +57,9 @@ from numpy.typing import ArrayLike
 from .._validation import real_array, real_scalar
 from ..exceptions import GainError, InvalidInputError
 from ..model.robot import Robot
-from .controller import ReferencePoint, diagonal_gain, nonnegative
+from . import terminal_sliding
+from .controller import Controller, ReferencePoint, diagonal_gain, nonnegative
+from .registry import Law, register
 from .terminal_sliding import (
     DEFAULT_EPSILON,
     PAPER_K,
@@ -65,6 +67,7 @@ from .terminal_sliding import (
     PAPER_P,
     RegressorFn,
     TerminalSlidingController,
+    with_closed_form,
 )
 
 #: Default γ of Γ = γ diag(θ0²) [1/J]: tuned on the paper's circle (module docstring).
@@ -245,3 +248,21 @@ class AdaptiveTerminalSlidingController(TerminalSlidingController):
             np.maximum(theta - self._step * self.sliding_variable.dot(y), self.theta_min), self.theta_max
         )
         return tau
+
+
+def _atsm(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    return AdaptiveTerminalSlidingController(nominal, dt=dt, **with_closed_form(nominal, options))
+
+
+#: The adaptive TSM in the registry: the batch engines' form "atsm"; linearised as its sliding
+#: part, with θ̂ in the loop's state (``adapts``).
+LAW = Law(
+    family="ATSM",
+    controller_type=AdaptiveTerminalSlidingController,
+    batch="atsm",
+    linearise=terminal_sliding.linearisation,
+    adapts=True,
+)
+register(
+    "ATSM", _atsm, law=LAW, summary="adaptive TSM (Slotine-Li estimate, projected on a box)", aliases=("adaptive",)
+)

@@ -25,7 +25,8 @@ from .._validation import real_scalar
 from ..exceptions import InvalidInputError
 from ..model.dynamics import rnea
 from ..model.robot import Robot
-from .controller import ReferencePoint, diagonal_gain, nominal_robot
+from .controller import Controller, ReferencePoint, diagonal_gain, memoryless, nominal_robot
+from .registry import Law, StateLaw, register
 
 #: Table 2 of the paper: the proportional gain K_p per joint [1/s²].
 PAPER_KP = (125000.0, 140000.0, 150000.0, 120000.0)
@@ -86,3 +87,27 @@ class ComputedTorqueController:
             self._integral = self._integral + e * self.dt
             a_cmd = a_cmd + self.ki.dot(self._integral)
         return rnea(model, self.robot.data, q, v, a_cmd)
+
+
+def linearisation(controller: ComputedTorqueController, nominal: Robot) -> tuple[StateLaw, str]:
+    """CTC's own law, which is smooth: its linearisation at the hold (:mod:`scara_pin.control.registry`).
+
+    Args:
+        controller: the CTC.
+        nominal: its nominal robot (unused: the law is its own).
+
+    Raises:
+        InvalidInputError: an integral gain K_i ≠ 0 (the integral is state the map (q, q̇) → τ lacks).
+    """
+    if controller._integrates:
+        raise InvalidInputError("controller", controller, "a controller without integral state (K_i = 0)")
+    return memoryless(controller), "the controller's own law"
+
+
+def _ctc(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    return ComputedTorqueController(nominal, dt=dt, **options)
+
+
+#: Computed torque control in the registry: the batch engines' form "ctc".
+LAW = Law(family="CTC", controller_type=ComputedTorqueController, batch="ctc", linearise=linearisation)
+register("CTC", _ctc, law=LAW, summary="computed torque control (the paper's Table 2 gains)")

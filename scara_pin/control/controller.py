@@ -21,6 +21,7 @@ validated once, in the constructor. To call ``compute`` on untrusted values, pas
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -67,6 +68,24 @@ class Controller(Protocol):
             v: measured velocity q̇, shape (nv,) [rad/s | m/s].
             reference: the desired q_d, q̇_d, q̈_d at ``t``.
         """
+
+
+def memoryless(controller: Controller) -> Callable[[np.ndarray, np.ndarray, ReferencePoint], np.ndarray]:
+    """The controller as a function of the state alone: reset, then one ``compute`` at t = 0.
+
+    What the sampled-loop analyses differentiate (:mod:`scara_pin.study.sampled_loop`); a law
+    whose ``reset`` forgets all its state (integrators, last torque) is then the map
+    (q, q̇, reference) → τ (nv,) [N·m | N].
+
+    Args:
+        controller: any controller (:class:`Controller`).
+    """
+
+    def law(q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
+        controller.reset()
+        return np.asarray(controller.compute(0.0, q, v, reference), dtype=float)
+
+    return law
 
 
 def nominal_robot(robot: object) -> Robot:

@@ -50,11 +50,13 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import real_scalar
-from ..exceptions import GainError
+from ..exceptions import GainError, InvalidInputError
 from ..model.dynamics import reference_torque
 from ..model.robot import Robot
-from .controller import ReferencePoint, nominal_robot, nonnegative
+from .controller import Controller, ReferencePoint, memoryless, nominal_robot, nonnegative
+from .gains import ITSM_TUNED
 from .implicit_step import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, ImplicitStep, diagonal_k, solve_unchecked
+from .registry import Law, StateLaw, register
 from .terminal_sliding import (
     DEFAULT_EPSILON,
     PAPER_K,
@@ -64,6 +66,7 @@ from .terminal_sliding import (
     PAPER_RHO,
     RegressorFn,
     TerminalSlidingController,
+    with_closed_form,
 )
 
 
@@ -214,3 +217,53 @@ class ImplicitTerminalSlidingController:
         self.predicted = step.sigma
         self.last_step = step
         return tau0 + m.dot(step.sigma - s) / self.dt
+
+
+def linearisation(controller: ImplicitTerminalSlidingController, nominal: Robot) -> tuple[StateLaw, str]:
+    """The implicit TSM's linearisation at s = 0 (:mod:`scara_pin.control.registry`).
+
+    For r < 1, dσ/ds = 0 at s = 0: the law is deadbeat, τ = Y θ0 − M̂ s / T, on the surface
+    of the explicit TSM with ρ = 0; for r = 1 and ρ = 0 the step is linear and the law is its own.
+
+    Args:
+        controller: the ITSM.
+        nominal: its nominal robot (M̂ of the deadbeat law).
+
+    Raises:
+        InvalidInputError: r = 1 with ρ > 0 (σ(s) has no derivative at 0).
+    """
+    ctrl = controller
+    if ctrl.r == 1.0:
+        if ctrl.rho > 0:
+            raise InvalidInputError(
+                "controller", ctrl, "an ITSM with r < 1 or ρ = 0 (with r = 1 and ρ > 0, σ(s) has no derivative at 0)"
+            )
+        return memoryless(ctrl), "the ITSM's own law (linear step for r = 1, ρ = 0)"
+    surface = TerminalSlidingController(
+        nominal, k=ctrl.k, lam=ctrl.lam, rho=0.0, p=ctrl.p, r=ctrl.r, epsilon=ctrl.epsilon, alpha=ctrl.alpha
+    )
+    model, data = nominal.model, nominal.data
+
+    def deadbeat(q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
+        s, v_r, a_r = surface.references(q, v, reference)
+        if ctrl.regressor is None:
+            tau0 = reference_torque(model, data, q, v, v_r, a_r)
+        else:
+            tau0 = np.asarray(ctrl.regressor(q, v, v_r, a_r)).dot(ctrl.theta0)
+        return tau0 - pin.crba(model, data, q).dot(s) / ctrl.dt
+
+    return deadbeat, "deadbeat: dσ/ds = 0 at s = 0 for r < 1, τ = Y θ0 − M̂ s/T"
+
+
+def _itsm(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    return ImplicitTerminalSlidingController(nominal, dt=dt, **with_closed_form(nominal, options))
+
+
+def _itsm_tuned(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    return ImplicitTerminalSlidingController(nominal, dt=dt, **with_closed_form(nominal, {**ITSM_TUNED, **options}))
+
+
+#: The implicit terminal sliding law in the registry: the batch engines' form "itsm".
+LAW = Law(family="ITSM", controller_type=ImplicitTerminalSlidingController, batch="itsm", linearise=linearisation)
+register("ITSM", _itsm, law=LAW, summary="implicit (backward-Euler) TSM, the paper's gains", aliases=("implicit",))
+register("ITSM-tuned", _itsm_tuned, law=LAW, summary="implicit TSM with the gains retuned on the circle (gains.py)")

@@ -69,11 +69,15 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import real_array
-from ..exceptions import GainError, NonFiniteError
+from ..exceptions import GainError, NonFiniteError, NotAScaraError
+from ..model import scara_regressor
 from ..model.dynamics import reference_torque
+from ..model.parameters import D2, D3
 from ..model.robot import Robot
+from ..model.scara import scara_geometry
 from ..model.scara_regressor import COLUMNS
-from .controller import ReferencePoint, diagonal_gain, exponent, nominal_robot, nonnegative
+from .controller import Controller, ReferencePoint, diagonal_gain, exponent, memoryless, nominal_robot, nonnegative
+from .registry import Law, StateLaw, register
 
 #: The paper's reaching gain K per joint (Section 4) [N·m/(rad/s)^r for joints 1–3, N/(m/s)^r for joint 4].
 PAPER_K = (100.0, 50.0, 20.0, 100.0)
@@ -85,6 +89,11 @@ PAPER_RHO = 0.045
 PAPER_P = 9.0 / 11.0
 #: The paper's exponent r of the reaching term (Section 4), 0 < r ≤ 1 [dimensionless].
 PAPER_R = 9.0 / 11.0
+
+#: α of the global fast terminal surface (Yu & Man 2002) of the catalogue's "GFTSM" [1/s];
+#: chosen by a sweep (docs/reproduction.md): larger α lowers the circle's stationary error
+#: slowly (8.3e-7 m at 0, 6.4e-7 m at 20, 4.7e-7 m at 50) and raises the peak torque.
+GFTSM_ALPHA = 20.0
 
 #: Default half-width of the band around q̃_i = 0 where the power law is replaced [rad | m].
 DEFAULT_EPSILON = 1e-4
@@ -393,3 +402,65 @@ class TerminalSlidingController:
         if self._linear:
             tau = tau - self.k_linear.dot(s)
         return tau, y
+
+
+def closed_form(robot: Robot) -> tuple[RegressorFn | None, np.ndarray | None]:
+    """The closed-form regressor and θ0 of ``robot`` when it is the paper's SCARA, else (None, None).
+
+    (:func:`scara_pin.model.scara_regressor.regressor`, its θ (11,) [kg·m², kg·m, kg] from
+    the robot's parameters) for a SCARA with the closed form's arm lengths d2, d3; for any
+    other robot the laws' nominal term comes from Pinocchio and their robust term, which
+    needs Y, is off unless a regressor is given.
+
+    Args:
+        robot: the controller's nominal robot.
+    """
+    try:
+        d2, d3 = scara_geometry(robot)
+    except NotAScaraError:
+        return None, None
+    if abs(d2 - D2) > 1e-12 or abs(d3 - D3) > 1e-12:
+        return None, None
+    return scara_regressor.regressor, scara_regressor.theta(robot.parameters)
+
+
+def with_closed_form(robot: Robot, options: dict[str, object]) -> dict[str, object]:
+    """``options`` with the closed form's ``regressor`` and ``theta0`` (:func:`closed_form`) unless given."""
+    if "regressor" in options or "theta0" in options:
+        return options
+    y, th = closed_form(robot)
+    return options if y is None else {"regressor": y, "theta0": th, **options}
+
+
+def linearisation(controller: TerminalSlidingController, nominal: Robot) -> tuple[StateLaw | None, str]:
+    """The explicit TSM's linearisation at s = 0, or why it has none (:mod:`scara_pin.control.registry`).
+
+    Args:
+        controller: the TSM (or GFTSM, SMC; the adaptive TSM's sliding part).
+        nominal: its nominal robot (unused: the law is its own).
+
+    Returns:
+        (the law, how) when r = 1, no discontinuous robust term and a finite surface slope;
+        else (None, the reason: ρ(J) = ∞).
+    """
+    if controller.r < 1:
+        return None, f"infinite slope of K sig(s)^r at s = 0 (r = {controller.r:.4g} < 1)"
+    if controller.rho > 0 and controller.boundary_layer == 0:
+        return None, "the robust term −ρ Y Yᵀs/‖Yᵀs‖ is discontinuous at s = 0 (ρ > 0)"
+    if controller.p < 1 and controller.epsilon == 0:
+        return None, "infinite slope of the surface q̃^p at q̃ = 0 (ε = 0)"
+    return memoryless(controller), "the explicit law (r = 1, ρ = 0, slope (2 − p) ε^(p−1) Λ in the band)"
+
+
+def _tsm(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:  # noqa: ARG001 (no period)
+    return TerminalSlidingController(nominal, **with_closed_form(nominal, options))
+
+
+def _gftsm(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:  # noqa: ARG001 (no period)
+    return TerminalSlidingController(nominal, **with_closed_form(nominal, {"alpha": GFTSM_ALPHA, **options}))
+
+
+#: The explicit terminal sliding law in the registry: the batch engines' form "tsm".
+LAW = Law(family="TSM", controller_type=TerminalSlidingController, batch="tsm", linearise=linearisation)
+register("TSM", _tsm, law=LAW, summary="terminal sliding control, the paper's Eqs. 5-12 and gains")
+register("GFTSM", _gftsm, law=LAW, summary="global fast terminal sliding (Yu & Man 2002), the paper's future work")

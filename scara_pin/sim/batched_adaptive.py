@@ -16,7 +16,7 @@ composed with that object rather than derived from its class because
 (a subclass here would make the two modules import each other).
 
 The compiled engine runs the same law (:mod:`scara_pin.sim._numba_adaptive`, ``law == 3`` in
-the kernel); :func:`adaptation_parameters` gives it Γ's step and the box. Unchecked, as the
+the kernel); :meth:`BatchedAdaptiveSliding.kernel_adaptation` gives it Γ's step and the box. Unchecked, as the
 other batched laws: the simulator passes finite float64 (4, B) arrays.
 """
 
@@ -43,6 +43,17 @@ class BatchedAdaptiveSliding:
         θ_min, θ_max, (11, 1); ``theta_hat``: the current θ̂, (11, B), after :meth:`reset`;
         ``sliding``: the TSM part.
     """
+
+    #: The compiled kernel's number for this law (:mod:`scara_pin.sim.batched_numba`).
+    KERNEL_LAW = 3
+
+    def compiled(self) -> bool:
+        """Whether the compiled kernel runs this law: where it runs its TSM part."""
+        return self.sliding.compiled()
+
+    def kernel_adaptation(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(T diag Γ, θ_min, θ_max), each (11,) and contiguous, as the compiled kernel takes them."""
+        return self.step[:, 0].copy(), self.lower[:, 0].copy(), self.upper[:, 0].copy()
 
     def __init__(self, controller: AdaptiveTerminalSlidingController, sliding: object) -> None:
         c = controller
@@ -75,13 +86,3 @@ class BatchedAdaptiveSliding:
         yts = np.einsum("ib,ikb->kb", self.sliding.sliding_variable, y)  # Y_kᵀ s_k, (11, B)
         self.theta_hat = np.minimum(np.maximum(theta - self.step * yts, self.lower), self.upper)
         return tau
-
-
-def adaptation_parameters(law: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(T diag Γ, θ_min, θ_max), each (11,) and contiguous, as the compiled kernel takes them.
-
-    Zeros for a law that does not adapt (the kernel does not read them then).
-    """
-    if not isinstance(law, BatchedAdaptiveSliding):
-        return np.zeros(11), np.zeros(11), np.zeros(11)
-    return law.step[:, 0].copy(), law.lower[:, 0].copy(), law.upper[:, 0].copy()

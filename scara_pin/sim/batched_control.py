@@ -22,8 +22,13 @@ arrays of shape (4, B).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+from types import MappingProxyType
+from typing import Any
+
 import numpy as np
 
+from ..control import registry
 from ..control.adaptive_sliding import AdaptiveTerminalSlidingController
 from ..control.computed_torque import ComputedTorqueController
 from ..control.implicit_sliding import ImplicitTerminalSlidingController
@@ -47,6 +52,10 @@ def nominal_theta(robot: Robot, name: str = "controller") -> np.ndarray:
     if abs(d2 - D2) > 1e-12 or abs(d3 - D3) > 1e-12:
         raise InvalidInputError(name, robot.name, f"a SCARA with d2 = {D2} m, d3 = {D3} m (the closed form's)")
     return theta(robot.parameters)[:, None]
+
+
+def _diagonal(gain: np.ndarray) -> bool:
+    return bool(np.array_equal(gain, np.diag(np.diag(gain))))
 
 
 def _apply(gain: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -95,12 +104,19 @@ class BatchedComputedTorque:
         name: "CTC"; ``theta0``: θ̂ (11, 1) of the nominal robot; ``integrates``: K_i ≠ 0.
     """
 
+    #: The compiled kernel's number for this law (:mod:`scara_pin.sim.batched_numba`).
+    KERNEL_LAW = 0
+
     def __init__(self, controller: ComputedTorqueController) -> None:
         self.name = controller.name
         self.theta0 = nominal_theta(controller.robot)
         self.kp, self.kv, self.ki, self.dt = controller.kp, controller.kv, controller.ki, controller.dt
         self.integrates = bool(np.any(self.ki != 0))
         self._integral = None
+
+    def compiled(self) -> bool:
+        """Whether the compiled kernel runs this law: diagonal K_p, K_v and K_i = 0."""
+        return not self.integrates and _diagonal(self.kp) and _diagonal(self.kv)
 
     def reset(self, batch: int) -> None:
         """Zero the integral of the error of ``batch`` plants."""
@@ -129,6 +145,9 @@ class BatchedTerminalSliding:
         name: the controller's name; ``sliding_variable``: the last s, (4, B) [rad/s | m/s].
     """
 
+    #: The compiled kernel's number for this law (:mod:`scara_pin.sim.batched_numba`).
+    KERNEL_LAW = 1
+
     def __init__(self, controller: TerminalSlidingController) -> None:
         c = controller
         if c.regressor is not None and c.regressor is not regressor:
@@ -148,6 +167,10 @@ class BatchedTerminalSliding:
             self.mask = np.zeros((11, 1))
             self.mask[list(c.robust_columns)] = 1.0
         self.sliding_variable = None
+
+    def compiled(self) -> bool:
+        """Whether the compiled kernel runs this law: diagonal K and K_l."""
+        return _diagonal(self.k) and _diagonal(self.k_linear)
 
     def reset(self, batch: int) -> None:
         """Forget the last sliding variable of ``batch`` plants."""
@@ -211,27 +234,39 @@ class BatchedTerminalSliding:
         return tau, y
 
 
+def _implicit(controller: ImplicitTerminalSlidingController) -> BatchedImplicitSliding:
+    return BatchedImplicitSliding(controller, BatchedTerminalSliding(controller._surface))  # ρ = 0 there
+
+
+def _adaptive(controller: AdaptiveTerminalSlidingController) -> BatchedAdaptiveSliding:
+    return BatchedAdaptiveSliding(controller, BatchedTerminalSliding(controller))  # the TSM part on θ̂
+
+
+#: The batch forms of the registry's laws (:attr:`scara_pin.control.registry.Law.batch`): the
+#: key a law names → the batched law built from one of its single-run controllers.
+BATCH_FORMS: Mapping[str, Callable[[Any], object]] = MappingProxyType(
+    {"ctc": BatchedComputedTorque, "tsm": BatchedTerminalSliding, "itsm": _implicit, "atsm": _adaptive}
+)
+
+
 def batched_controller(
     controller: object,
 ) -> BatchedComputedTorque | BatchedTerminalSliding | BatchedImplicitSliding | BatchedAdaptiveSliding:
-    """The batched form of a single-run CTC, explicit, implicit or adaptive TSM (module docstring).
+    """The batched form of a single-run controller, found through its registered law (module docstring).
 
     Raises:
-        InvalidInputError: another controller (named ``controller``), or a nominal robot that is
-            not the closed form's SCARA.
+        InvalidInputError: a controller of no registered law or of a law without a batch form
+            (named ``controller``: run it with ``simulate``), or a nominal robot that is not the
+            closed form's SCARA.
     """
-    # exact types: the implicit and adaptive controllers subclass or wrap these with other laws
-    if type(controller) is ComputedTorqueController:
-        return BatchedComputedTorque(controller)
-    if type(controller) is TerminalSlidingController:
-        return BatchedTerminalSliding(controller)
-    if type(controller) is ImplicitTerminalSlidingController:  # its surface: the explicit TSM's, ρ = 0
-        return BatchedImplicitSliding(controller, BatchedTerminalSliding(controller._surface))
-    if type(controller) is AdaptiveTerminalSlidingController:  # the TSM part's arithmetic on θ̂ (batched_adaptive)
-        return BatchedAdaptiveSliding(controller, BatchedTerminalSliding(controller))
-    raise InvalidInputError(
-        "controller",
-        controller,
-        "a ComputedTorqueController, TerminalSlidingController, ImplicitTerminalSlidingController or"
-        " AdaptiveTerminalSlidingController (the batched laws)",
-    )
+    law = registry.law_of(controller)
+    form = None if law is None or law.batch is None else BATCH_FORMS.get(law.batch)
+    if form is None:
+        what = "no registered law" if law is None else f"the law {law.family}, which has no batch form"
+        raise InvalidInputError(
+            "controller",
+            controller,
+            f"a controller of a law with a batch form ({', '.join(sorted(BATCH_FORMS))}); run it with simulate",
+            what,
+        )
+    return form(controller)

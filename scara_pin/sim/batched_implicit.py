@@ -61,6 +61,13 @@ class BatchedImplicitSliding:
         unconverged: the last tick's plants whose step did not converge, (B,) bool.
     """
 
+    #: The compiled kernel's number for this law (:mod:`scara_pin.sim.batched_numba`).
+    KERNEL_LAW = 2
+
+    def compiled(self) -> bool:
+        """Whether the compiled kernel runs this law: every variant (``_numba_implicit``)."""
+        return True
+
     def __init__(self, controller: ImplicitTerminalSlidingController, surface: object) -> None:
         c = controller
         if c.regressor is not None and c.regressor is not regressor:

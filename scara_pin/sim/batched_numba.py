@@ -41,7 +41,6 @@ from ..exceptions import InvalidInputError
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
 from ..model.scara_ik import ScaraKinematics
-from .batched_adaptive import BatchedAdaptiveSliding, adaptation_parameters
 from .batched_control import BatchedComputedTorque, BatchedTerminalSliding
 from .batched_implicit import BatchedImplicitSliding
 from .batched_metrics import MetricAccumulator
@@ -154,23 +153,20 @@ def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt
     return (*out, codes, theta_out if adaptive else None, taus if first is not None else None, last)
 
 
-def _diagonal(gain: np.ndarray) -> bool:
-    return bool(np.array_equal(gain, np.diag(np.diag(gain))))
+#: The kernel's law numbers (each batched law's ``KERNEL_LAW``).
+CTC_LAW, TSM_LAW, ITSM_LAW, ATSM_LAW = 0, 1, 2, 3
 
 
 def check_law(law: object, record: bool) -> None:
-    """InvalidInputError naming ``engine`` (or ``record``) unless the numba engine runs this law."""
+    """InvalidInputError naming ``engine`` (or ``record``) unless the numba engine runs this law.
+
+    A batched law says so itself: its ``KERNEL_LAW`` number and its ``compiled()`` (CTC with
+    diagonal gains and K_i = 0, TSM and ATSM with diagonal K and K_l, every ITSM).
+    """
     if record:
         raise InvalidInputError("record", record, "False with engine='numba' (the numpy engine records)")
-    if isinstance(law, BatchedAdaptiveSliding):
-        law = law.sliding  # the ATSM runs where its TSM part does
-    if isinstance(law, BatchedComputedTorque):
-        ok = not law.integrates and _diagonal(law.kp) and _diagonal(law.kv)
-    elif isinstance(law, BatchedImplicitSliding):
-        ok = True  # every variant the numpy engine runs (_numba_implicit)
-    else:
-        ok = isinstance(law, BatchedTerminalSliding) and _diagonal(law.k) and _diagonal(law.k_linear)
-    if not ok:
+    compiled = getattr(law, "compiled", None)
+    if getattr(law, "KERNEL_LAW", None) not in (CTC_LAW, TSM_LAW, ITSM_LAW, ATSM_LAW) or not compiled():
         raise InvalidInputError(
             "engine",
             "numba",
@@ -180,7 +176,7 @@ def check_law(law: object, record: bool) -> None:
 
 def tsm_parameters(law: object) -> tuple:
     """The TSM's parameters as the kernel takes them (dummies for CTC)."""
-    if not isinstance(law, BatchedTerminalSliding):
+    if law.KERNEL_LAW != TSM_LAW:
         return (np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), np.ones(11), np.zeros(11)), (1.0,) * 7 + (False,)
     mask = np.ones(11) if law.mask is None else law.mask[:, 0].copy()
     arrays = (law.lam[:, 0].copy(), law.alpha[:, 0].copy(), np.diag(law.k).copy(), np.diag(law.k_linear).copy())
@@ -195,7 +191,7 @@ def implicit_parameters(law: object) -> tuple:
     (θ̂ of M̂ (11,), T K (4,), T K_l (4, 4), the robust columns' mask (11,), T [s], r, T ρ,
     tolerance, iteration budget, K_l ≠ 0): T K, T K_l, T ρ the single-run solver's products.
     """
-    if not isinstance(law, BatchedImplicitSliding):
+    if law.KERNEL_LAW != ITSM_LAW:
         return (np.zeros(11), np.zeros(4), np.zeros((4, 4)), np.ones(11), 1.0, 1.0, 0.0, 0.5, 1, False)
     mask = np.ones(11)
     if law.columns is not None:
@@ -215,7 +211,7 @@ def _law_parameters(law: object) -> tuple:
     For the implicit law the explicit part is its surface with K = K_l = 0, r = 1 and ρ = 0
     (the kernel then leaves Y θ0 in τ, with s_k, q̇r, q̈r and Y) and θ0 the controller's.
     """
-    if not isinstance(law, BatchedImplicitSliding):
+    if law.KERNEL_LAW != ITSM_LAW:
         return (*tsm_parameters(law), implicit_parameters(law))
     (lam, alpha, _, _, mask, _), scalars = tsm_parameters(law.surface)
     arrays = (lam, alpha, np.zeros(4), np.zeros(4), mask, law.theta0[:, 0].copy())
@@ -259,15 +255,14 @@ def run(
     check = lower is not None
     lo = np.full(4, -np.inf) if lower is None else lower[:, 0].copy()
     hi = np.full(4, np.inf) if upper is None else upper[:, 0].copy()
-    ctc = isinstance(law, BatchedComputedTorque)
-    adaptive = isinstance(law, BatchedAdaptiveSliding)
+    code = law.KERNEL_LAW
+    ctc, adaptive = code == CTC_LAW, code == ATSM_LAW
     kp, kv = (np.diag(law.kp).copy(), np.diag(law.kv).copy()) if ctc else (np.zeros(4), np.zeros(4))
     gains = (kp, kv, law.theta0[:, 0].copy(), bound[:, 0].copy(), lo, hi)
     geometry = (*map(float, kin.base_xy), *map(float, kin.tool_xy), float(kin.z0), float(kin.d2), float(kin.d3))
     c = np.ascontiguousarray
     frictionless = not (plants.viscous.any() or plants.coulomb.any())
-    law_code = 0 if ctc else 3 if adaptive else 2 if isinstance(law, BatchedImplicitSliding) else 1
-    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), law_code)
+    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), code)
     return run_kernel(
         (c(plants.theta), c(plants.viscous), c(plants.coulomb)),
         c(x),
@@ -280,7 +275,7 @@ def run(
         ints,
         float(dt),
         _law_parameters(law.sliding if adaptive else law),
-        adaptation_parameters(law),
+        law.kernel_adaptation() if adaptive else (np.zeros(11), np.zeros(11), np.zeros(11)),
         extras,
         plants.size,
     )

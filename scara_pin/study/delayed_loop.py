@@ -40,7 +40,8 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .._validation import real_scalar
-from ..control.computed_torque import PAPER_KP, PAPER_KV, ComputedTorqueController
+from ..control import registry
+from ..control.computed_torque import PAPER_KP, PAPER_KV
 from ..control.references import hold
 from ..exceptions import GainError, InvalidInputError, SimulationDivergedError
 from ..model.robot import Robot
@@ -216,7 +217,7 @@ def check_growth(
     if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 8 or ticks % 4:
         raise InvalidInputError("ticks", ticks, "a multiple of 4, ≥ 8")
     ref = hold_reference(nominal)
-    ctrl = ComputedTorqueController(nominal, kp=kp, kv=kv, dt=dt)
+    ctrl = registry.build("CTC", nominal, dt=dt, kp=kp, kv=kv)
     q0 = ref.q + np.eye(nominal.nv)[joint] * _positive("offset", offset, "[rad | m]")
     predicted = delayed_pd_spectral_radius(kp[joint], kv[joint], dt, delay)
     try:

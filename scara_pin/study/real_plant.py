@@ -32,7 +32,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from ..control.computed_torque import ComputedTorqueController
+from ..control import registry
 from ..control.controller import Controller
 from ..control.references import JointReference
 from ..exceptions import ImplicitSolverError, InvalidInputError, SimulationDivergedError
@@ -102,7 +102,7 @@ def _options(effect: str) -> dict:
 def compensated(nominal: Robot, scenario: Scenario, controller: Controller) -> Controller:
     """The delay rule: CTC retuned (K_v*), every law predicted one period ahead."""
     if scenario.controller == "CTC":
-        controller = ComputedTorqueController(nominal, kv=CTC_DELAY_KV, dt=scenario.dt)
+        controller = registry.build("CTC", nominal, dt=scenario.dt, kv=CTC_DELAY_KV)
     reference = JointReference(robot=nominal, path=scenario.path, elbow=scenario.elbow)
     return Predictive(controller, nominal, reference, dt=scenario.dt, delay=1, horizon=scenario.duration)
 

@@ -31,13 +31,14 @@ from typing import TYPE_CHECKING, Any
 from .. import _json as strict_json
 from .. import _outputs
 from .._optional import require
+from ..control import registry
 from ..exceptions import InvalidInputError
 from ..model.scara import load_scara
 from ..sim import batched_numba
 from ..sim.actuators import TorqueLimit
 from ..sim.results import SimulationResult
 from .robustness_batched import batched_laws, implicit_laws, warm_up
-from .robustness_options import CONTROLLER_NAMES, Settings
+from .robustness_options import Settings
 from .robustness_runs import COLUMNS, METRICS, base_scenario, measurement_noise, run_chunk, run_plant
 from .scenarios import make_controller, run_scenario, with_changes
 
@@ -102,10 +103,18 @@ def _parquet(rows: list[dict[str, object]]) -> bytes:
     return buffer.getvalue()
 
 
+def _known(name: object) -> object:
+    """The catalogue name of a registered law or alias; anything else as given (Settings refuses it by name)."""
+    try:
+        return registry.resolve(name)
+    except InvalidInputError:
+        return name
+
+
 def _settings(runs: int, controllers: Sequence[str], **fields: Any) -> Settings:
     if isinstance(controllers, str):
         raise InvalidInputError("controllers", controllers, "a sequence of controller names, e.g. ['CTC', 'TSM']")
-    names = tuple(CONTROLLER_NAMES.get(c.lower(), c) if isinstance(c, str) else c for c in controllers)
+    names = tuple(_known(c) for c in controllers)
     return Settings(runs=runs, controllers=names, **fields)
 
 
@@ -150,8 +159,13 @@ def _one_thread(settings: Settings) -> None:
         require("numba", "fast", purpose="the batched simulator's compiled engine").set_num_threads(1)
 
 
-def _worker_task(runner: Runner, settings: Settings, runs: list[int], after: object = ()) -> bytes:
-    """:func:`_task` on a Dask worker (``after``: the warm-ups' results, which it waits for)."""
+def _worker_task(runner: Runner, settings: Settings, runs: list[int], after: object = (), laws: tuple = ()) -> bytes:
+    """:func:`_task` on a Dask worker (``after``: the warm-ups' results, which it waits for).
+
+    ``laws``: the registry entries of the study's controllers, registered in the worker's
+    process if it lacks them (a user's own law, registered in the parent only).
+    """
+    registry.ensure(laws)
     _one_thread(settings)
     return _task(runner, settings, runs)
 
@@ -193,6 +207,10 @@ def preflight(settings: Settings, nominal: object) -> None:
         return
     if settings.engine == "numba":
         require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
+    for name in settings.controllers:
+        if registry.entry(name).law.batch is None:
+            expected = f"'simulate' for controller {name}"
+            raise InvalidInputError("engine", settings.engine, expected, "its law has no batch form")
     for name, law in batched_laws(settings, nominal).items():
         if settings.engine == "numba":
             try:
@@ -333,7 +351,8 @@ def run_study(
             done: Iterable = ((c, _task(runner, settings, list(c))) for c in todo)
         else:
             warm = _warm_ups(client, settings, runner, nominal)
-            futures = {client.submit(_worker_task, runner, settings, list(c), warm, pure=False): c for c in todo}
+            laws = registry.entries(settings.controllers)
+            futures = {client.submit(_worker_task, runner, settings, list(c), warm, laws, pure=False): c for c in todo}
             done = ((futures[f], f.result()) for f in require("distributed", STUDY).as_completed(futures))
         for chunk, data in progress(done, total=len(todo)) if progress is not None else done:
             manifest.write(chunk_name(chunk), data)
@@ -386,7 +405,7 @@ def rerun(out: str | os.PathLike[str], run: int, controller: str) -> SimulationR
     settings = load_settings(out)
     if isinstance(run, bool) or not isinstance(run, int) or not 0 <= run < settings.runs:
         raise InvalidInputError("run", run, f"a run index in [0, {settings.runs})")
-    name = CONTROLLER_NAMES.get(controller.lower(), controller) if isinstance(controller, str) else controller
+    name = _known(controller)
     if name not in settings.controllers:
         raise InvalidInputError("controller", controller, f"one of the study's {list(settings.controllers)}")
     nominal = load_scara()

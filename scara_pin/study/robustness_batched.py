@@ -38,7 +38,6 @@ from ..sim import batched_numba
 from ..sim.actuators import TorqueLimit
 from ..sim.batched import simulate_batch
 from ..sim.batched_control import batched_controller
-from ..sim.batched_implicit import BatchedImplicitSliding
 from ..sim.batched_plants import BatchNoise, BatchPlants, BatchResult
 from ..sim.chatter import tick_summary
 from ..sim.metrics import CORNER_WINDOW, STATIONARY_WINDOW, TRANSIENT_WINDOW
@@ -159,7 +158,7 @@ def batched_laws(settings: Settings, nominal: Robot) -> dict[str, object]:
 
 def implicit_laws(settings: Settings, nominal: Robot) -> bool:
     """Whether one of the settings' controllers runs the implicit TSM (ITSM, ITSM-tuned)."""
-    return any(isinstance(law, BatchedImplicitSliding) for law in batched_laws(settings, nominal).values())
+    return any(law.KERNEL_LAW == batched_numba.ITSM_LAW for law in batched_laws(settings, nominal).values())
 
 
 def warm_up(settings: Settings, part: str) -> None:

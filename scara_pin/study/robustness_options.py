@@ -17,9 +17,11 @@ import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 
+from ..control import registry
 from ..exceptions import InvalidInputError
 
-#: Controller names on the command line → the scenarios' names (:data:`~scara_pin.study.scenarios.CONTROLLERS`).
+#: The command line's lower-case controller names → the catalogue's (:func:`scara_pin.control.catalogue`);
+#: any other registered name or alias is accepted too (:func:`scara_pin.control.registry.resolve`).
 CONTROLLER_NAMES: Mapping[str, str] = {
     "ctc": "CTC",
     "tsm": "TSM",
@@ -121,12 +123,12 @@ class Settings:
         for x in noise:
             _real("noise", x, "standard deviations ≥ 0 and ≤ 1 [rad | rad/s]", 0.0, 1.0)
         object.__setattr__(self, "noise", tuple(float(x) for x in noise))
-        known = sorted(set(CONTROLLER_NAMES.values()))
+        known = list(registry.catalogue())
         if isinstance(self.controllers, str) or not isinstance(self.controllers, Sequence) or not self.controllers:
             raise InvalidInputError("controllers", self.controllers, f"a non-empty sequence of {known}")
         for c in self.controllers:
-            if c not in known:
-                raise InvalidInputError("controllers", c, f"one of {known}")
+            if not isinstance(c, str) or c not in known:
+                raise InvalidInputError("controllers", c, f"one of the registered laws {known}")
         if len(set(self.controllers)) != len(self.controllers):
             raise InvalidInputError("controllers", self.controllers, "no controller twice")
         object.__setattr__(self, "controllers", tuple(self.controllers))
@@ -201,12 +203,19 @@ def parse_friction(text: str) -> tuple[float, float]:
 
 
 def parse_controllers(text: str) -> tuple[str, ...]:
-    """``"ctc,tsm,itsm,atsm"`` → scenario names; InvalidInputError naming ``--controllers``."""
-    names = [n.strip().lower() for n in text.split(",")]
-    for n in names:
-        if n not in CONTROLLER_NAMES:
-            raise InvalidInputError("--controllers", n, f"comma-separated names among {sorted(CONTROLLER_NAMES)}")
-    return tuple(CONTROLLER_NAMES[n] for n in names)
+    """``"ctc,tsm,itsm,atsm"`` → catalogue names (any registered name or alias, any case).
+
+    Raises:
+        InvalidInputError: an unknown name, naming ``--controllers`` and listing the registered laws.
+    """
+    out = []
+    for n in (n.strip() for n in text.split(",")):
+        try:
+            out.append(registry.resolve(n))
+        except InvalidInputError:
+            expected = f"comma-separated names among {list(registry.catalogue())}"
+            raise InvalidInputError("--controllers", n, expected) from None
+    return tuple(out)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -216,7 +225,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     a("--spread", type=float, default=0.35, help="each base parameter uniform within ±spread of nominal [0.35]")
     a("--payload", default="0:0", metavar="LO:HI", help="payload mass range at the tool [kg] [0:0]")
     a("--noise", nargs=2, type=float, default=(0.0, 0.0), metavar=("Q", "V"), help="noise std on q, q̇ [0 0]")
-    a("--controllers", default="ctc,tsm,itsm,atsm", help="comma-separated: ctc, tsm, itsm, itsm-tuned, atsm")
+    a("--controllers", default="ctc,tsm,itsm,atsm", help="comma-separated registered laws, e.g. ctc,tsm,itsm,atsm")
     a("--scenario", default="circle", choices=SCENARIOS, help="the setup [circle]")
     a("--duration", type=float, help="simulated time [s] [the scenario's]")
     a("--out", required=True, help="output directory (a restart with the same one resumes)")

@@ -66,14 +66,12 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import real_scalar
-from ..control.adaptive_sliding import AdaptiveTerminalSlidingController
+from ..control import registry
 from ..control.controller import Controller, ReferencePoint
-from ..control.implicit_sliding import ImplicitTerminalSlidingController
 from ..control.paths import PAPER_HOLD
 from ..control.references import JointReference
-from ..control.terminal_sliding import TerminalSlidingController
 from ..exceptions import InvalidInputError
-from ..model.dynamics import aba, reference_torque
+from ..model.dynamics import aba
 from ..model.robot import Robot
 from ..sim.simulator import DEFAULT_SUBSTEPS
 
@@ -108,6 +106,10 @@ def hold_reference(nominal: Robot, elbow: str = "left") -> ReferencePoint:
 def linearised_law(controller: Controller, nominal: Robot) -> tuple[Law | None, str]:
     """The law whose derivative at the equilibrium is the controller's linearisation (module docstring).
 
+    Found through the law registry (:func:`scara_pin.control.registry.law_of`): each law
+    states its linearisation at s = 0 where it defines it (e.g.
+    :func:`scara_pin.control.terminal_sliding.linearisation`), or that it has none.
+
     Args:
         controller: the controller (built for the period being studied).
         nominal: its nominal robot.
@@ -117,53 +119,16 @@ def linearised_law(controller: Controller, nominal: Robot) -> tuple[Law | None, 
         linearisation at s = 0 (then ``how`` says why: ρ(J) = ∞).
 
     Raises:
-        InvalidInputError: a CTC with an integral gain, or an ITSM with r = 1 and ρ > 0.
+        InvalidInputError: a controller of no registered law, or one its law cannot linearise
+            (a CTC with an integral gain, an ITSM with r = 1 and ρ > 0).
     """
-    if isinstance(controller, ImplicitTerminalSlidingController):
-        ctrl = controller
-        if ctrl.r == 1.0:
-            if ctrl.rho > 0:
-                raise InvalidInputError(
-                    "controller",
-                    ctrl,
-                    "an ITSM with r < 1 or ρ = 0 (with r = 1 and ρ > 0, σ(s) has no derivative at 0)",
-                )
-            return _reset_each_call(ctrl), "the ITSM's own law (linear step for r = 1, ρ = 0)"
-        surface = TerminalSlidingController(
-            nominal, k=ctrl.k, lam=ctrl.lam, rho=0.0, p=ctrl.p, r=ctrl.r, epsilon=ctrl.epsilon, alpha=ctrl.alpha
-        )
-        model, data = nominal.model, nominal.data
-
-        def deadbeat(q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
-            s, v_r, a_r = surface.references(q, v, reference)
-            if ctrl.regressor is None:
-                tau0 = reference_torque(model, data, q, v, v_r, a_r)
-            else:
-                tau0 = np.asarray(ctrl.regressor(q, v, v_r, a_r)).dot(ctrl.theta0)
-            return tau0 - pin.crba(model, data, q).dot(s) / ctrl.dt
-
-        return deadbeat, "deadbeat: dσ/ds = 0 at s = 0 for r < 1, τ = Y θ0 − M̂ s/T"
-    if isinstance(controller, TerminalSlidingController):
-        ctrl = controller
-        if ctrl.r < 1:
-            return None, f"infinite slope of K sig(s)^r at s = 0 (r = {ctrl.r:.4g} < 1)"
-        if ctrl.rho > 0 and ctrl.boundary_layer == 0:
-            return None, "the robust term −ρ Y Yᵀs/‖Yᵀs‖ is discontinuous at s = 0 (ρ > 0)"
-        if ctrl.p < 1 and ctrl.epsilon == 0:
-            return None, "infinite slope of the surface q̃^p at q̃ = 0 (ε = 0)"
-        return _reset_each_call(ctrl), "the explicit law (r = 1, ρ = 0, slope (2 − p) ε^(p−1) Λ in the band)"
-    ki = getattr(controller, "ki", None)
-    if ki is not None and np.any(np.asarray(ki) != 0):
-        raise InvalidInputError("controller", controller, "a controller without integral state (K_i = 0)")
-    return _reset_each_call(controller), "the controller's own law"
-
-
-def _reset_each_call(controller: Controller) -> Law:
-    def law(q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
-        controller.reset()
-        return np.asarray(controller.compute(0.0, q, v, reference), dtype=float)
-
-    return law
+    law = registry.law_of(controller)
+    if law is None:
+        expected = f"a controller of a registered law {list(registry.catalogue())}"
+        raise InvalidInputError("controller", controller, expected)
+    if law.linearise is None:
+        return None, f"the law {law.family} states no linearisation"
+    return law.linearise(controller, nominal)
 
 
 def _tick(model: pin.Model, data: pin.Data, x: np.ndarray, tau: np.ndarray, dt: float, substeps: int) -> np.ndarray:
@@ -221,7 +186,7 @@ def tick_jacobian(
     n = model.nv
     x0 = np.concatenate((ref.q, np.zeros(n)))
     cols, s_cols = [], []
-    sliding = isinstance(controller, AdaptiveTerminalSlidingController)
+    sliding = registry.law_of(controller).adapts  # θ̂ in the loop's state
     for i in range(2 * n):
         e = np.zeros(2 * n)
         e[i] = step
@@ -239,7 +204,7 @@ def tick_jacobian(
 
 
 def _with_adaptation(
-    ctrl: AdaptiveTerminalSlidingController,
+    ctrl: Controller,
     nominal: Robot,
     jac: np.ndarray,
     s_x: np.ndarray,

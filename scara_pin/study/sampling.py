@@ -19,6 +19,7 @@ its stable runs (:func:`error_order`): e ∝ T^n. The linearised loop's stabilit
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -26,13 +27,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validation import real_array
-from ..control.adaptive_sliding import AdaptiveTerminalSlidingController
-from ..control.computed_torque import ComputedTorqueController
-from ..control.gains import ITSM_TUNED
-from ..control.implicit_sliding import ImplicitTerminalSlidingController
-from ..control.terminal_sliding import PAPER_RHO, TerminalSlidingController
+from ..control import registry
+from ..control.controller import Controller
 from ..exceptions import ImplicitSolverError, InvalidInputError, SimulationDivergedError
-from ..model import scara_regressor as sr
 from ..model.robot import Robot
 from ..model.scara import load_scara
 from ..sim import chatter
@@ -48,35 +45,28 @@ DEFAULT_PERIODS = (1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3, 1.25e-3, 1.5e-3, 2e-3)
 FINE_POINTS = 10
 
 
-def default_controllers(nominal: Robot) -> dict[str, ControllerFactory]:
+#: The sweep's default controllers, names of the law registry.
+SWEPT = ("CTC", "TSM", "ITSM", "ITSM-tuned", "ATSM")
+
+
+def default_controllers(nominal: Robot, names: Sequence[str] = SWEPT) -> dict[str, ControllerFactory]:
     """The sweep's controllers, name → (nominal, T) → controller, each with its 1 ms gains.
 
-    CTC (Table 2), the paper's explicit TSM (K, Λ, p = r = 9/11, ρ = 0.045 with the
-    project's regressor), the implicit TSM with the paper's gains and with the retuned ones
+    Each is the registry's (:func:`scara_pin.control.build`) at the period T: by default CTC
+    (Table 2), the paper's explicit TSM (K, Λ, p = r = 9/11, ρ = 0.045 with the project's
+    regressor), the implicit TSM with the paper's gains and with the retuned ones
     (:data:`~scara_pin.control.gains.ITSM_TUNED`), the adaptive TSM with its defaults (r = 1,
     Γ = 1e4 diag(θ0²)). A caller adds others to the mapping.
 
     Args:
-        nominal: the controller's nominal SCARA (for θ0).
+        nominal: the controller's nominal SCARA (unused: each factory takes its robot).
+        names: registered law names (refused by name when unknown).
     """
-    theta0 = sr.theta(nominal.parameters)
+    return {registry.resolve(name): functools.partial(_built, registry.resolve(name)) for name in names}
 
-    def ctc(robot: Robot, dt: float) -> ComputedTorqueController:
-        return ComputedTorqueController(robot, dt=dt)
 
-    def tsm(robot: Robot, dt: float) -> TerminalSlidingController:
-        return TerminalSlidingController(robot, rho=PAPER_RHO, regressor=sr.regressor, theta0=theta0)
-
-    def itsm(robot: Robot, dt: float) -> ImplicitTerminalSlidingController:
-        return ImplicitTerminalSlidingController(robot, rho=PAPER_RHO, regressor=sr.regressor, theta0=theta0, dt=dt)
-
-    def itsm_tuned(robot: Robot, dt: float) -> ImplicitTerminalSlidingController:
-        return ImplicitTerminalSlidingController(robot, regressor=sr.regressor, theta0=theta0, dt=dt, **ITSM_TUNED)
-
-    def atsm(robot: Robot, dt: float) -> AdaptiveTerminalSlidingController:
-        return AdaptiveTerminalSlidingController(robot, regressor=sr.regressor, theta0=theta0, dt=dt)
-
-    return {"CTC": ctc, "TSM": tsm, "ITSM": itsm, "ITSM-tuned": itsm_tuned, "ATSM": atsm}
+def _built(name: str, robot: Robot, dt: float) -> Controller:
+    return registry.build(name, robot, dt=dt)
 
 
 @dataclass(frozen=True, kw_only=True)

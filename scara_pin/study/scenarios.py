@@ -35,14 +35,12 @@ from typing import Any
 
 import numpy as np
 
-from ..control.adaptive_sliding import AdaptiveTerminalSlidingController
-from ..control.computed_torque import ComputedTorqueController
+from ..control import registry
 from ..control.controller import Controller
-from ..control.gains import ITSM_TUNED
-from ..control.implicit_sliding import ImplicitTerminalSlidingController
 from ..control.paths import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, Polyline
 from ..control.references import JointReference, TabulatedReference
-from ..control.terminal_sliding import PAPER_RHO, TerminalSlidingController
+from ..control.terminal_sliding import GFTSM_ALPHA, TerminalSlidingController
+from ..control.terminal_sliding import LAW as TSM_LAW
 from ..exceptions import InvalidInputError
 from ..model import scara_regressor as sr
 from ..model.robot import Robot
@@ -97,16 +95,13 @@ INTERIOR_55_POLYLINE = Polyline.with_corner_at(
     WORKSPACE_CENTRE, angle=math.radians(125.0), heading=math.pi / 2 - math.radians(125.0) / 2
 )
 
-#: α of the global fast terminal surface (Yu & Man 2002) in the ``fast-TSM`` variants [1/s];
-#: chosen by a sweep (docs/reproduction.md): larger α lowers the circle's stationary error
-#: slowly (8.3e-7 m at 0, 6.4e-7 m at 20, 4.7e-7 m at 50) and raises the peak torque.
-GFTSM_ALPHA = 20.0
 
 DISTURBANCE_TIME = 0.3  # [s]
 DISTURBANCE_SIZE = 0.08  # [rad]
 
 
-#: Every controller a scenario can run (:class:`Scenario`).
+#: The built-in controllers of the reproduction; a scenario runs any name of the law registry
+#: (:func:`scara_pin.control.catalogue`), a user's own law included once registered.
 CONTROLLERS = ("CTC", "TSM", "TSM-printed", "GFTSM", "ITSM", "ITSM-tuned", "ATSM")
 #: The controllers every setup of the paper runs (the others run in their own variants).
 COMPARED = ("CTC", "TSM", "ITSM", "ITSM-tuned", "ATSM")
@@ -131,7 +126,8 @@ class Scenario:
 
     Attributes:
         experiment: "circle", "polyline", "uncertainty" or "disturbance".
-        controller: one of :data:`CONTROLLERS`: "CTC", "TSM", "TSM-printed" (TSM with the
+        controller: a name of the law registry (:func:`scara_pin.control.catalogue`), e.g.
+            one of :data:`CONTROLLERS`: "CTC", "TSM", "TSM-printed" (TSM with the
             paper's Eq. 15 as printed), "GFTSM" (the global fast terminal sliding mode the
             paper names as future work), "ITSM" (the implicit, chatter-free discretisation of
             TSM, the paper's gains), "ITSM-tuned" (ITSM with the gains retuned on the circle,
@@ -168,8 +164,7 @@ class Scenario:
     def __post_init__(self) -> None:
         if self.experiment not in PAPER_RESULTS:
             raise InvalidInputError("experiment", self.experiment, f"one of {list(PAPER_RESULTS)}")
-        if self.controller not in CONTROLLERS:
-            raise InvalidInputError("controller", self.controller, f"one of {CONTROLLERS}")
+        registry.entry(self.controller)  # a registered law, or the error listing them
         if self.elbow not in ("left", "right"):
             raise InvalidInputError("elbow", self.elbow, "'left' or 'right'")
         if not isinstance(self.rho, RhoChoice):
@@ -262,31 +257,31 @@ def make_controller(nominal: Robot, scenario: Scenario, plant: Robot | None = No
         :class:`~scara_pin.control.adaptive_sliding.AdaptiveTerminalSlidingController`
         (``"ATSM"``: its defaults), its ``name`` the scenario's controller.
     """
-    if scenario.controller == "CTC":
-        return ComputedTorqueController(nominal, dt=scenario.dt)
-    if scenario.rho is RhoChoice.PAPER:
-        rho = PAPER_RHO
-    elif scenario.rho is RhoChoice.BOUND:
-        rho = parameter_error_norm(nominal, plant if plant is not None else make_plant(nominal, scenario))
-    else:
-        rho = float(scenario.rho)
-    if scenario.controller == "TSM-printed":
-        regressor, theta0 = eq15.regressor_as_printed, eq15.theta_as_printed(nominal.parameters)
-    else:
-        regressor, theta0 = sr.regressor, sr.theta(nominal.parameters)
-    if scenario.controller == "ITSM":
-        ctrl = ImplicitTerminalSlidingController(nominal, rho=rho, regressor=regressor, theta0=theta0, dt=scenario.dt)
-    elif scenario.controller == "ITSM-tuned":  # its own ρ: the tuned set's
-        ctrl = ImplicitTerminalSlidingController(
-            nominal, regressor=regressor, theta0=theta0, dt=scenario.dt, **ITSM_TUNED
-        )
-    elif scenario.controller == "ATSM":
-        ctrl = AdaptiveTerminalSlidingController(nominal, regressor=regressor, theta0=theta0, dt=scenario.dt)
-    else:
-        alpha = GFTSM_ALPHA if scenario.controller == "GFTSM" else 0.0
-        ctrl = TerminalSlidingController(nominal, rho=rho, regressor=regressor, theta0=theta0, alpha=alpha)
-    ctrl.name = scenario.controller
-    return ctrl
+    overrides = {}
+    if scenario.rho is not RhoChoice.PAPER:  # the paper's ρ is each law's default
+        if scenario.rho is RhoChoice.BOUND:
+            rho = parameter_error_norm(nominal, plant if plant is not None else make_plant(nominal, scenario))
+        else:
+            rho = float(scenario.rho)
+        options = registry.entry(scenario.controller).options
+        if options is not None and "rho" not in options:
+            raise InvalidInputError("rho", scenario.rho, f"RhoChoice.PAPER for {scenario.controller} (it takes no ρ)")
+        overrides["rho"] = rho
+    return registry.build(scenario.controller, nominal, dt=scenario.dt, **overrides)
+
+
+def _tsm_printed(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:  # noqa: ARG001 (no period)
+    """TSM on the paper's Eq. (15) as printed and its θ (:mod:`scara_pin.study.eq15`): the erratum's effect."""
+    printed = {"regressor": eq15.regressor_as_printed, "theta0": eq15.theta_as_printed(nominal.parameters)}
+    return TerminalSlidingController(nominal, **{**printed, **options})
+
+
+registry.register(
+    "TSM-printed",
+    _tsm_printed,
+    law=TSM_LAW,
+    summary="TSM on the paper's Eq. (15) as printed (study/eq15.py): the erratum's effect",
+)
 
 
 def initial_state(nominal: Robot, scenario: Scenario, reference: Callable) -> tuple[np.ndarray, np.ndarray]:

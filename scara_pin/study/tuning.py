@@ -36,11 +36,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control.computed_torque import ComputedTorqueController
+from ..control import registry
 from ..control.gains import ROBUST_COLUMNS_NO_GRAVITY
-from ..control.implicit_sliding import ImplicitTerminalSlidingController
 from ..control.terminal_sliding import PAPER_K, PAPER_LAMBDA, PAPER_RHO
-from ..model import scara_regressor as sr
 from ..model.robot import Robot
 from ..model.scara import load_scara
 from ..sim.chatter import increment_sign_change_rate
@@ -122,10 +120,7 @@ def evaluate(nominal: Robot, k_factor: float, lambda_floor: float, ctc: Simulati
     Returns:
         The :class:`Candidate`.
     """
-    theta0 = sr.theta(nominal.parameters)
-    ctrl = ImplicitTerminalSlidingController(
-        nominal, regressor=sr.regressor, theta0=theta0, dt=CIRCLE.dt, **candidate_gains(k_factor, lambda_floor)
-    )
+    ctrl = registry.build("ITSM", nominal, dt=CIRCLE.dt, **candidate_gains(k_factor, lambda_floor))
     res = run_scenario(CIRCLE, nominal, controller=ctrl, output_rate=10_000)
     stat = stationary_error(res.fine, STATIONARY)
     settle = settling_time(res.fine, SETTLING_TOLERANCE)
@@ -168,7 +163,7 @@ def tune_itsm(
         RuntimeError: no candidate is admissible.
     """
     nominal = nominal or load_scara()
-    ctc = run_scenario(CIRCLE, nominal, controller=ComputedTorqueController(nominal, dt=CIRCLE.dt), output_rate=10_000)
+    ctc = run_scenario(CIRCLE, nominal, controller=registry.build("CTC", nominal, dt=CIRCLE.dt), output_rate=10_000)
     table = [evaluate(nominal, c, floor, ctc) for c in k_factors for floor in lambda_floors]
     admissible = [cand for cand in table if cand.admissible]
     if not admissible:
