@@ -111,15 +111,20 @@ def test_readme_map_matches_the_tree():
     text = (PACKAGE.parent / "README.md").read_text()
     block = text.split("<!-- package-map:start", 1)[1].split("<!-- package-map:end -->", 1)[0]
     block = block.split("```", 2)[1]
-    listed, package = set(), None
+    listed, packages = set(), []  # the open packages, as (indent, name), outermost first
     for line in block.splitlines():
         stripped = line.strip()
         indent = len(line) - len(stripped)
         name = stripped.split(" ", 1)[0]
-        if name.endswith("/") and indent == 2:
-            package = name[:-1]
-        elif name.endswith(".py"):
-            listed.add(name if indent == 2 else f"{package}/{name}")
+        if not name.endswith(("/", ".py")) or indent < 2:
+            continue
+        while packages and packages[-1][0] >= indent:
+            packages.pop()
+        path = "/".join([p for _, p in packages] + [name.rstrip("/")])
+        if name.endswith("/"):
+            packages.append((indent, name[:-1]))
+        else:
+            listed.add(path)
     actual = {
         str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if p.name != "__init__.py" or p.parent == PACKAGE
     }

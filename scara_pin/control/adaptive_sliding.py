@@ -59,6 +59,7 @@ from ..exceptions import GainError, InvalidInputError
 from ..model.robot import Robot
 from . import terminal_sliding
 from .controller import Controller, ReferencePoint, diagonal_gain, nonnegative
+from .laws.atsm import adapt_exact
 from .registry import Law, register
 from .terminal_sliding import (
     DEFAULT_EPSILON,
@@ -193,7 +194,7 @@ class AdaptiveTerminalSlidingController(TerminalSlidingController):
             robust_columns=robust_columns,
         )
         self.name = "ATSM"
-        if self._k_full is not None:
+        if self._k_diag is None:
             raise GainError("k", self.k, "a diagonal K (sᵀ K s^r ≥ 0 needs it; module docstring)")
         theta = self.theta0
         m = theta.shape[0]
@@ -244,9 +245,8 @@ class AdaptiveTerminalSlidingController(TerminalSlidingController):
         if self.record:
             self.theta_history.append(theta)
         tau, y = self._torque(q, v, reference, theta)
-        self._theta_hat = np.minimum(
-            np.maximum(theta - self._step * self.sliding_variable.dot(y), self.theta_min), self.theta_max
-        )
+        self._theta_hat = theta.copy()  # a new array: the history keeps the old ones
+        adapt_exact(self.sliding_variable, y, self._step, self.theta_min, self.theta_max, self._theta_hat)
         return tau
 
 

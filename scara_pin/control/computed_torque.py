@@ -10,7 +10,8 @@ a zero).
 
 :meth:`ComputedTorqueController.compute` is the simulator's hot path: it does not re-validate
 its inputs (the :class:`~scara_pin.control.controller.Controller` contract) and costs about
-4× one ``pin.rnea`` call.
+4× one ``pin.rnea`` call. The command a is the law's one arithmetic,
+:func:`scara_pin.control.laws.ctc.command`, which the batch kernel inlines too.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from ..exceptions import InvalidInputError
 from ..model.dynamics import rnea
 from ..model.robot import Robot
 from .controller import Controller, ReferencePoint, diagonal_gain, memoryless, nominal_robot
+from .laws.ctc import command_exact
 from .registry import Law, StateLaw, register
 
 #: Table 2 of the paper: the proportional gain K_p per joint [1/s²].
@@ -62,6 +64,7 @@ class ComputedTorqueController:
             raise InvalidInputError("dt", dt, "a finite sampling period > 0 [s]")
         self._integral = np.zeros(n)
         self._integrates = bool(np.any(self.ki != 0))
+        self._diagonal = all(np.array_equal(k, np.diag(np.diag(k))) for k in (self.kp, self.kv, self.ki))
         self.sliding_variable = None
 
     def reset(self) -> None:
@@ -82,10 +85,11 @@ class ComputedTorqueController:
         """
         model = self.robot.model
         e = pin.difference(model, q, reference.q)  # q_d − q (on the configuration manifold)
-        a_cmd = reference.a + self.kv.dot(reference.v - v) + self.kp.dot(e)
-        if self._integrates:
-            self._integral = self._integral + e * self.dt
-            a_cmd = a_cmd + self.ki.dot(self._integral)
+        a_cmd = np.empty(model.nv)
+        command_exact(
+            e, v, reference.v, reference.a, self.kp, self.kv, self.ki, self._integral, self.dt,
+            self._integrates, self._diagonal, a_cmd,
+        )  # fmt: skip
         return rnea(model, self.robot.data, q, v, a_cmd)
 
 

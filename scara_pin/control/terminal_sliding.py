@@ -61,7 +61,6 @@ such a last-bit difference into their printed digits (docs/controllers.md, "Cost
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import numpy as np
@@ -77,6 +76,7 @@ from ..model.robot import Robot
 from ..model.scara import scara_geometry
 from ..model.scara_regressor import COLUMNS
 from .controller import Controller, ReferencePoint, diagonal_gain, exponent, memoryless, nominal_robot, nonnegative
+from .laws import tsm
 from .registry import Law, StateLaw, register
 
 #: The paper's reaching gain K per joint (Section 4) [N·m/(rad/s)^r for joints 1–3, N/(m/s)^r for joint 4].
@@ -101,25 +101,8 @@ DEFAULT_EPSILON = 1e-4
 RegressorFn = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
-def _phi(x: float, p: float, epsilon: float, band: tuple[float, float]) -> tuple[float, float]:
-    """(φ(x), φ'(x)) for one error x [rad | m] (module docstring).
-
-    sign(x)|x|^p outside the band |x| < ε, the C¹ polynomial a x + b x|x| (``band`` = (a, b))
-    inside; φ'(0) = ∞ when ε = 0.
-
-    Plain floats and libm's ``pow`` (Python's ``**``): on a handful of joints several times
-    cheaper than numpy's ``power`` on a vector, and independent of the SIMD kernel numpy picks
-    on a given processor (numpy's ``power`` and libm's ``pow`` differ in the last bit for some
-    arguments).
-    """
-    if p == 1.0:
-        return x, 1.0
-    ax = abs(x)
-    if ax < epsilon:
-        a, b = band
-        return a * x + b * x * ax, a + 2.0 * b * ax
-    power = ax**p
-    return (power if x > 0 else -power if x < 0 else 0.0), (p * ax ** (p - 1.0) if ax > 0 else math.inf)
+def _is_diagonal(gain: np.ndarray) -> bool:
+    return bool(np.array_equal(gain, np.diag(np.diag(gain))))
 
 
 def _band_coefficients(p: float, epsilon: float) -> tuple[float, float]:
@@ -157,10 +140,10 @@ def terminal_power(x: np.ndarray, p: float, epsilon: float) -> tuple[np.ndarray,
     p = exponent("p", p, 0.5, 1.0)
     epsilon = nonnegative("epsilon", epsilon)
     band = _band_coefficients(p, epsilon)
-    pairs = [_phi(xi, p, epsilon, band) for xi in arr.ravel().tolist()]
-    phi = np.array([pair[0] for pair in pairs]).reshape(arr.shape)
-    dphi = np.array([pair[1] for pair in pairs]).reshape(arr.shape)
-    return phi, dphi
+    flat = np.ascontiguousarray(arr, dtype=float).ravel()
+    phi, dphi = np.empty_like(flat), np.empty_like(flat)
+    tsm.powers_exact(flat, p, epsilon, *band, phi, dphi)  # the law's own φ (laws.tsm.power)
+    return phi.reshape(arr.shape), dphi.reshape(arr.shape)
 
 
 def _theta0(robot: Robot, regressor: RegressorFn, theta0: object) -> np.ndarray:
@@ -299,16 +282,19 @@ class TerminalSlidingController:
             self._robust_mask = np.zeros(m)
             self._robust_mask[list(self.robust_columns)] = 1.0
         self.sliding_variable = np.zeros(n)
-        # per-tick constants: the joint-wise gains as floats, the band's coefficients
+        # per-tick constants of the compiled law (laws.tsm): the band's coefficients, the
+        # diagonals of K and K_l when they are diagonal (else K s^r and K_l s are applied here)
         self._band = _band_coefficients(self.p, self.epsilon)
-        diagonal = bool(np.array_equal(self.k, np.diag(np.diag(self.k))))
-        k_fold = np.diag(self.k).tolist() if diagonal else [1.0] * n
-        self._k_full = None if diagonal else self.k  # K s^r = diag(K) ∘ s^r folded into the loop
-        self._joints = tuple(zip(self.alpha_diag.tolist(), self.lam_diag.tolist(), k_fold))
-        # the regressor's unchecked form takes lists of floats (what _law computes); a plain
-        # callable gets float64 arrays
+        self._k_diag = np.ascontiguousarray(np.diag(self.k)) if _is_diagonal(self.k) else None
+        self._kl_diag = np.ascontiguousarray(np.diag(self.k_linear)) if _is_diagonal(self.k_linear) else None
+        self._alpha = np.ascontiguousarray(self.alpha_diag)
+        self._lam = np.ascontiguousarray(self.lam_diag)
+        # the regressor's unchecked form takes lists of floats; a plain callable gets float64 arrays
         self._y_lists = getattr(regressor, "unchecked", None)
         self._linear = bool(np.any(self.k_linear != 0))
+        self._mask = None if self.theta0 is None else (
+            np.ones(self.theta0.shape[0]) if self._robust_mask is None else self._robust_mask
+        )  # fmt: skip
 
     def reset(self) -> None:
         """Forget the last sliding variable."""
@@ -320,6 +306,7 @@ class TerminalSlidingController:
         """(s, q̇r, q̈r), each (nv,), for the measured state and the reference (module docstring).
 
         Same contract as :meth:`compute`: float64 arrays of the right shapes, not re-checked.
+        The law's one arithmetic, :func:`scara_pin.control.laws.tsm.surface`.
 
         Args:
             q: measured configuration, shape (nq,) [rad | m].
@@ -329,31 +316,13 @@ class TerminalSlidingController:
         Returns:
             s [rad/s | m/s], q̇r [rad/s | m/s] and q̈r [rad/s² | m/s²], each of shape (nv,).
         """
-        s, v_r, a_r, _, _ = self._law(q, v, reference)
-        return np.array(s), np.array(v_r), np.array(a_r)
-
-    def _law(self, q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> tuple[list[float], ...]:
-        """s, q̇r, q̈r, the reaching term K s^r (its diagonal part) and q̇, as lists of floats.
-
-        Joint by joint (φ, φ' by :func:`_phi`, as in :func:`terminal_power`).
-        """
-        p, eps, r, band = self.p, self.epsilon, self.r, self._band
-        e_list = pin.difference(self.robot.model, reference.q, q).tolist()  # q̃ = q − q_d
-        v = v.tolist()
-        s_out, vr_out, ar_out, reach = [], [], [], []
-        for ei, vi, rv, ra, (al, lam, k) in zip(e_list, v, reference.v.tolist(), reference.a.tolist(), self._joints):
-            ed = vi - rv
-            phi, dphi = _phi(ei, p, eps, band)
-            v_r = rv - al * ei - lam * phi
-            # ε = 0 at q̃_i = 0: inf·0 on the manifold q̃_i ≡ 0 means 0, inf·q̃̇_i ≠ 0 stays inf
-            term = 0.0 if ei == 0 and ed == 0 else dphi * ed
-            si = vi - v_r
-            s_out.append(si)
-            vr_out.append(v_r)
-            ar_out.append(ra - al * ed - lam * term)
-            m = abs(si) if r == 1.0 else abs(si) ** r  # k_i sign(s_i)|s_i|^r
-            reach.append(k * (m if si > 0 else -m if si < 0 else 0.0))
-        return s_out, vr_out, ar_out, reach, v
+        n = self.robot.nv
+        e = pin.difference(self.robot.model, reference.q, q)  # q̃ = q − q_d
+        s, v_r, a_r = np.empty(n), np.empty(n), np.empty(n)
+        a, b = self._band
+        ref = (reference.v, reference.a)
+        tsm.surface_exact(e, v, *ref, self._alpha, self._lam, self.p, self.epsilon, a, b, s, v_r, a_r)
+        return s, v_r, a_r
 
     def compute(self, t: float, q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
         """τ = Y θ0 + w − K s^r − K_l s, shape (nv,) [N·m | N] (Eqs. 11–12; module docstring).
@@ -379,29 +348,33 @@ class TerminalSlidingController:
         (:mod:`scara_pin.control.adaptive_sliding`), which passes its estimate θ̂ and needs Y
         for its update. Y is None without a regressor (then ``theta`` is unused).
         """
-        s, v_r, a_r, reach, v_list = self._law(q, v, reference)
-        self.sliding_variable = s = np.array(s)
-        reach = np.array(reach) if self._k_full is None else self._k_full.dot(reach)  # K s^r
+        s, v_r, a_r = self.references(q, v, reference)
+        self.sliding_variable = s
+        n = s.shape[0]
         if self.regressor is None:
             y = None
-            tau = reference_torque(self.robot.model, self.robot.data, q, v, np.array(v_r), np.array(a_r)) - reach
+            tau = reference_torque(self.robot.model, self.robot.data, q, v, v_r, a_r) - self._reach(s)
         else:
             if self._y_lists is not None:
-                y = self._y_lists(q.tolist(), v_list, v_r, a_r)
+                y = self._y_lists(q.tolist(), v.tolist(), v_r.tolist(), a_r.tolist())
             else:
-                y = self.regressor(q, v, np.array(v_r), np.array(a_r))
-            # Y θ + w = Y (θ − ρ Yᵀs / ‖Yᵀs‖): one product with Y for both terms
-            if self.rho > 0:
-                yts = s.dot(y)  # Yᵀs
-                if self._robust_mask is not None:
-                    yts = yts * self._robust_mask  # Y_cᵀs, zero outside the columns c
-                denom = max(math.sqrt(yts.dot(yts)), self.boundary_layer)
-                if denom > 0:
-                    theta = theta - yts * (self.rho / denom)
-            tau = y.dot(theta) - reach
+                y = np.ascontiguousarray(self.regressor(q, v, v_r, a_r), dtype=float)
+            tau, yts = np.empty(n), np.empty(y.shape[1])
+            if self._k_diag is not None and self._kl_diag is not None:  # the whole law compiled
+                args = (self.r, self._k_diag, self._kl_diag, self._linear, yts, tau)
+                tsm.torque_exact(y, theta, s, self._mask, self.rho, self.boundary_layer, *args)
+                return tau, y
+            tsm.robust_model_exact(y, theta, s, self._mask, self.rho, self.boundary_layer, yts, tau)
+            tau = tau - self._reach(s)
         if self._linear:
             tau = tau - self.k_linear.dot(s)
         return tau, y
+
+    def _reach(self, s: np.ndarray) -> np.ndarray:
+        """K sig(s)^r, (nv,) [N·m | N]."""
+        sig = np.empty(s.shape[0])
+        tsm.reaching_exact(s, self.r, sig)
+        return self._k_diag * sig if self._k_diag is not None else self.k.dot(sig)
 
 
 def closed_form(robot: Robot) -> tuple[RegressorFn | None, np.ndarray | None]:

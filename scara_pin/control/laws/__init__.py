@@ -1,0 +1,10 @@
+"""Each control law's per-tick arithmetic, written once and compiled for every executor.
+
+One module a law: :mod:`.ctc` (computed torque), :mod:`.tsm` (the terminal sliding surface,
+its robust term and reaching law), :mod:`.atsm` (the adaptive TSM's parameter update). Each
+function is plain Python on float64 arrays, generic in the number of joints nv and of
+parameters m, and exists in two compilations (:mod:`._jit`): ``exact`` for the single-run
+controllers of :mod:`scara_pin.control` on any robot, ``inline`` for the compiled batch
+engine's kernel on the SCARA. The model quantities a law needs (M̂, Ĉ q̇ + Ĝ, the regressor
+Y) are the executor's: Pinocchio for a single run, the closed form in the kernel.
+"""
