@@ -251,11 +251,31 @@ def test_engine_choices_are_checked(scara, circle, plants) -> None:
         simulate_batch(batch, TerminalSlidingController(scara, k=full_k, rho=0.0), table, engine="numba", **options)
     assert info.value.argument == "engine"
     with pytest.raises(InvalidInputError) as info:
-        simulate_batch(batch, ComputedTorqueController(scara, ki=10.0), table, engine="numba", **options)
-    assert info.value.argument == "engine"
-    with pytest.raises(InvalidInputError) as info:
         simulate_batch(batch, ctc, table, engine="numba", record=True, **options)
     assert info.value.argument == "record"
+
+
+@pytest.mark.parametrize(
+    "gains",
+    [
+        {"ki": 2e6},
+        {"kp": np.diag([1.2e5, 1.4e5, 1.5e5, 1.2e5]) + 50.0, "kv": 300.0, "ki": np.diag([1e6, 2e6, 1e6, 5e5])},
+    ],
+    ids=["integral", "full-gains"],
+)
+def test_numba_runs_ctc_with_integral_action_and_full_gains_as_simulate(scara, circle, plants, gains) -> None:
+    """The kernel runs CTC's one arithmetic (control.laws.ctc), integral state per plant included."""
+    table, q0, v0 = circle
+    ctrl = ComputedTorqueController(scara, **gains)
+    batch = BatchPlants.from_robots(plants)
+    fast = simulate_batch(
+        batch, ctrl, table, duration=DURATION, nominal=scara, q0=q0, v0=v0, windows=WINDOWS, engine="numba"
+    )
+    slow = simulate_batch(batch, ctrl, table, duration=DURATION, nominal=scara, q0=q0, v0=v0, windows=WINDOWS)
+    assert_engines_agree(fast, slow, WINDOWS)
+    for i, plant in enumerate(plants):
+        one = simulate(plant, ctrl, table, duration=DURATION, q0=q0, v0=v0)
+        np.testing.assert_allclose(fast.q_final[i], one.q[-1], rtol=0, atol=1e-10)
 
 
 def test_bad_plants_are_named(scara) -> None:

@@ -15,9 +15,9 @@ from fractions import Fraction
 import numba as nb
 import numpy as np
 
+from ..control.laws import atsm, ctc, tsm
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
-from ._numba_adaptive import adapt
 from ._numba_ccall import call_c
 from ._numba_implicit import workspace_nb
 from ._numba_options import JIT
@@ -179,46 +179,15 @@ def regressor_into(q, v, vr, ar, y):
 
 
 @nb.njit(inline="always", **JIT)
-def tsm_torque(x, qd, vd, ad, arrays, scalars, y, s, v_r, a_r, yts, tau):
-    """The explicit TSM (batched_control.BatchedTerminalSliding, diagonal K and K_l) into tau (4,)."""
+def tsm_torque(x, qd, vd, ad, arrays, scalars, y, s, v_r, a_r, yts, err, tau):
+    """The explicit TSM into tau (4,): the law's own arithmetic (control.laws.tsm) on the closed form's Y."""
     lam, alpha, kd, kl, mask, th0 = arrays
     p, r, eps, band_a, band_b, rho, layer, linear = scalars
     for j in range(4):
-        e = x[j] - qd[j]
-        ed = x[4 + j] - vd[j]
-        if p == 1.0:
-            phi, dphi = e, 1.0
-        else:
-            ax = abs(e)
-            if ax < eps:
-                phi, dphi = band_a * e + band_b * e * ax, band_a + 2.0 * band_b * ax
-            else:
-                power = ax**p
-                phi = power if e > 0 else (-power if e < 0 else 0.0)
-                dphi = p * ax ** (p - 1.0) if ax > 0 else math.inf
-        v_r[j] = vd[j] - alpha[j] * e - lam[j] * phi
-        term = 0.0 if (e == 0 and ed == 0) else dphi * ed
-        a_r[j] = ad[j] - alpha[j] * ed - lam[j] * term
-        s[j] = x[4 + j] - v_r[j]
+        err[j] = x[j] - qd[j]  # q̃ = q − q_d
+    tsm.surface(err, x[4:], vd, ad, alpha, lam, p, eps, band_a, band_b, s, v_r, a_r)
     regressor_into(x[:4], x[4:], v_r, a_r, y)
-    norm2 = 0.0
-    for c in range(11):
-        acc = 0.0
-        for i in range(4):
-            acc += s[i] * y[i, c]
-        yts[c] = acc * mask[c]
-        norm2 += yts[c] * yts[c]
-    denom = max(math.sqrt(norm2), layer)
-    scale = rho / denom if (rho > 0 and denom > 0) else 0.0
-    for i in range(4):
-        acc = 0.0
-        for c in range(11):
-            acc += y[i, c] * (th0[c] - yts[c] * scale)
-        si = s[i]
-        mag = abs(si) if r == 1.0 else abs(si) ** r
-        tau[i] = acc - kd[i] * (mag if si > 0 else (-mag if si < 0 else 0.0))
-        if linear:
-            tau[i] -= kl[i] * si
+    tsm.torque(y, th0, s, mask, rho, layer, r, kd, kl, linear, yts, tau)
 
 
 @nb.njit(parallel=True, **JIT)
@@ -250,11 +219,11 @@ def run(
     theta, fv_all, fc_all = plants
     qr, vr, ar = refs
     qf, xf = fine
-    kp, kv, th0, bound, lower, upper = gains
+    kp, kv, ki, th0, bound, lower, upper = gains
     bx, by, ta, tb, z0, kd2, kd3 = geometry
     fine_lo, fine_hi, tick_lo, tick_hi = spans
     idx, w00, w01, hw10, hw11 = hermite
-    substeps, m, check_limits, frictionless, law = ints
+    substeps, m, check_limits, frictionless, law, integrates, diagonal = ints
     tsm_arrays, tsm_scalars, implicit = tsm
     noise, limit, settle_tol, first, noisy = options
     lam, alpha, kd, kl, mask, _ = tsm_arrays
@@ -266,7 +235,7 @@ def run(
         th, fv, fc = theta[:, b].copy(), fv_all[:, b].copy(), fc_all[:, b].copy()
         x = x0[:, b].copy()
         xs, kk, scratch, ks = np.empty(8), np.empty(8), np.empty(8), np.empty((3, 8))
-        tau, acmd, xm = np.empty(4), np.empty(4), np.empty(8)
+        tau, acmd, xm, qe, integral = np.empty(4), np.empty(4), np.empty(8), np.empty(4), np.zeros(4)
         qj, angle, sn, cs = np.empty((m, 4)), np.empty(3 * m), np.empty(3 * m), np.empty(3 * m)
         last_above = -1
         y, yts = np.zeros((4, 11)), np.empty(11)
@@ -286,11 +255,11 @@ def run(
                 break
             for c in range(8):  # what the law measures
                 xm[c] = x[c] + noise[b, k, c] if noisy else x[c]
-            if law != 0:  # TSM on θ0, ATSM on θ̂ (then its update, _numba_adaptive), ITSM: one inlined copy
+            if law != 0:  # TSM on θ0, ATSM on θ̂ (then its update, control.laws.atsm), ITSM: one inlined copy
                 arrays = (lam, alpha, kd, kl, mask, th_hat)
-                tsm_torque(xm, qr[k], vr[k], ar[k], arrays, tsm_scalars, y, sv, v_r, a_r, yts, tau)
+                tsm_torque(xm, qr[k], vr[k], ar[k], arrays, tsm_scalars, y, sv, v_r, a_r, yts, qe, tau)
                 if law == 3:
-                    adapt(sv, y, adaptation, th_hat)
+                    atsm.adapt(sv, y, adaptation[0], adaptation[1], adaptation[2], th_hat)
                 elif law == 2:  # ITSM: K = K_l = 0, ρ = 0 above left Y θ0 and s_k; then σ (_numba_implicit_c)
                     m11, m12, m13, m22, m23, m33, m44 = inverse(xm[:4], xm[4:], implicit[0], acmd)
                     step = (m11, m12, m13, m22, m23, m33, m44, sv, y, itk, itkl, imask, idt, ir, itrho, itol)
@@ -299,7 +268,8 @@ def run(
                         break
             else:
                 for j in range(4):
-                    acmd[j] = ar[k, j] + kv[j] * (vr[k, j] - xm[4 + j]) + kp[j] * (qr[k, j] - xm[j])
+                    qe[j] = qr[k, j] - xm[j]  # e = q_d − q
+                ctc.command(qe, xm[4:], vr[k], ar[k], kp, kv, ki, integral, dt, integrates, diagonal, acmd)
                 mm = inverse(xm[:4], xm[4:], th0, tau)
                 tau[0] += mm[0] * acmd[0] + mm[1] * acmd[1] + mm[2] * acmd[2]
                 tau[1] += mm[1] * acmd[0] + mm[3] * acmd[1] + mm[4] * acmd[2]

@@ -15,7 +15,7 @@ composed with that object rather than derived from its class because
 :func:`~scara_pin.sim.batched_control.batched_controller`, which builds both, lives in that module
 (a subclass here would make the two modules import each other).
 
-The compiled engine runs the same law (:mod:`scara_pin.sim._numba_adaptive`, ``law == 3`` in
+The compiled engine runs the same law (:mod:`scara_pin.control.laws.atsm`, ``law == 3`` in
 the kernel); :meth:`BatchedAdaptiveSliding.kernel_adaptation` gives it Γ's step and the box. Unchecked, as the
 other batched laws: the simulator passes finite float64 (4, B) arrays.
 """

@@ -115,8 +115,8 @@ class BatchedComputedTorque:
         self._integral = None
 
     def compiled(self) -> bool:
-        """Whether the compiled kernel runs this law: diagonal K_p, K_v and K_i = 0."""
-        return not self.integrates and _diagonal(self.kp) and _diagonal(self.kv)
+        """Whether the compiled kernel runs this law: every CTC (any gains, with or without K_i)."""
+        return True
 
     def reset(self, batch: int) -> None:
         """Zero the integral of the error of ``batch`` plants."""

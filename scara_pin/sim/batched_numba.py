@@ -15,7 +15,7 @@ Taylor polynomials (``_numba_kernels.sincos``, within 1.1e-16 of libm) and fused
 so the two engines agree to rounding (``tests/test_batched.py``), not bit for bit. Laws: CTC
 with diagonal gains and K_i = 0 (the paper's Table 2) and the explicit TSM with diagonal K and
 K_l (the variants of :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`, libm's
-``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, ``_numba_adaptive``);
+``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, :mod:`scara_pin.control.laws.atsm`);
 the implicit TSM (every variant of
 :class:`~scara_pin.sim.batched_implicit.BatchedImplicitSliding`; its step in
 :mod:`scara_pin.sim._numba_implicit`, compiled apart as a C function that the kernel calls by
@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .._optional import require
+from ..control import laws as laws_package
 from ..exceptions import InvalidInputError
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
@@ -64,9 +65,14 @@ _refreshed: set[str] = set()
 
 
 def sources_digest() -> str:
-    """SHA-256 of every ``_numba_*.py`` beside this module, the kernels' constants and numba's version."""
+    """SHA-256 of every ``_numba_*.py`` beside this module and of the laws it inlines, the constants, numba's version.
+
+    The laws' arithmetic (:mod:`scara_pin.control.laws`) is inlined into the kernel, so an edit
+    of a law module must flush the kernel's cache too.
+    """
     digest = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("_numba_*.py")):
+    laws = Path(laws_package.__file__).parent
+    for path in sorted(Path(__file__).parent.glob("_numba_*.py")) + sorted(laws.glob("*.py")):
         digest.update(path.name.encode() + b"\0" + path.read_bytes())
     numba = require("numba", "fast", purpose="the batched simulator's compiled engine")
     digest.update(repr((D2, D3, GRAVITY, VELOCITY_SCALE, numba.__version__)).encode())
@@ -257,12 +263,14 @@ def run(
     hi = np.full(4, np.inf) if upper is None else upper[:, 0].copy()
     code = law.KERNEL_LAW
     ctc, adaptive = code == CTC_LAW, code == ATSM_LAW
-    kp, kv = (np.diag(law.kp).copy(), np.diag(law.kv).copy()) if ctc else (np.zeros(4), np.zeros(4))
-    gains = (kp, kv, law.theta0[:, 0].copy(), bound[:, 0].copy(), lo, hi)
-    geometry = (*map(float, kin.base_xy), *map(float, kin.tool_xy), float(kin.z0), float(kin.d2), float(kin.d3))
+    kp, kv, ki = (law.kp, law.kv, law.ki) if ctc else (np.zeros((4, 4)),) * 3
+    integrates = ctc and law.integrates
+    diagonal = not ctc or all(np.array_equal(g, np.diag(np.diag(g))) for g in (kp, kv, ki))
     c = np.ascontiguousarray
+    gains = (c(kp), c(kv), c(ki), law.theta0[:, 0].copy(), bound[:, 0].copy(), lo, hi)
+    geometry = (*map(float, kin.base_xy), *map(float, kin.tool_xy), float(kin.z0), float(kin.d2), float(kin.d3))
     frictionless = not (plants.viscous.any() or plants.coulomb.any())
-    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), code)
+    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), code, bool(integrates), bool(diagonal))
     return run_kernel(
         (c(plants.theta), c(plants.viscous), c(plants.coulomb)),
         c(x),
