@@ -39,6 +39,7 @@ import time
 
 import numpy as np
 
+from scara_pin.batch.simulate import BatchPlants, simulate_batch
 from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.references import JointReference, TabulatedReference
 from scara_pin.control.terminal_sliding import TerminalSlidingController
@@ -47,7 +48,6 @@ from scara_pin.model.perturbations import Payload
 from scara_pin.model.scara import load_real_scara, load_scara
 from scara_pin.model.scara_regressor import regressor, theta
 from scara_pin.sim import metrics, random_plants, scara_plant, simulate
-from scara_pin.sim.batched import BatchPlants, simulate_batch
 from scara_pin.study.scenarios import initial_state, make_controller, paper_scenarios
 
 TARGET = 2_000_000

@@ -60,6 +60,16 @@ def unpack(rev: str, where: Path) -> str:
     return name
 
 
+def batched_module(package: str) -> object:
+    """``package``'s batched simulator: ``batch/simulate.py``, or ``sim/batched.py`` before that package existed."""
+    try:
+        return importlib.import_module(f"{package}.batch.simulate")
+    except ModuleNotFoundError as exc:
+        if exc.name != f"{package}.batch":
+            raise
+    return importlib.import_module(f"{package}.sim.batched")
+
+
 def runner(package: str, laws: list[str], batch: int):  # noqa: ANN201 - a closure over one package's objects
     """A function law → one timed batched run [plant-ticks per CPU second] with ``package``'s engine."""
 
@@ -75,7 +85,7 @@ def runner(package: str, laws: list[str], batch: int):  # noqa: ANN201 - a closu
     q0, v0 = scenarios.initial_state(nominal, scenario, reference)
     draw = np.random.default_rng(0).uniform(-0.35, 0.35, (batch, 11))
     theta = module("model.scara_regressor").theta(nominal.parameters) * (1.0 + draw)
-    batched = module("sim.batched")
+    batched = batched_module(package)
     plants = batched.BatchPlants.from_arrays(theta)
     controllers = {
         law: scenarios.make_controller(nominal, dataclasses.replace(scenario, controller=law)) for law in laws

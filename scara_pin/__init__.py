@@ -5,11 +5,12 @@ The curated API: load the robot (:func:`load_scara`, :func:`load_urdf`), its dyn
 :func:`forward_dynamics`), base parameters and task space; the paper's paths and their joint
 references; the two controllers of the paper; :func:`simulate` on a plant into a
 :class:`SimulationResult`. Everything else lives in the packages, which show the architecture
-(imports point one way, model ← control ← sim ← study ← viz/cli):
+(imports point one way, model ← control ← sim ← batch ← study ← viz ← cli):
 
 - :mod:`scara_pin.model`: what the robot is;
 - :mod:`scara_pin.control`: what the controller computes from a measurement;
-- :mod:`scara_pin.sim`: what the plant does;
+- :mod:`scara_pin.sim`: what the plant does, one run at a time;
+- :mod:`scara_pin.batch`: the same plant and laws for many plants at once (numpy or compiled);
 - :mod:`scara_pin.study`: the paper and the studies built on the above;
 - :mod:`scara_pin.viz`: plots and the meshcat viewer (optional extras).
 

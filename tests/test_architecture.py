@@ -1,7 +1,7 @@
 """The package layout keeps its promises: imports point one way, no cycles, small modules.
 
 Layers, upstream first: the shared base (exceptions, _validation, _optional) ← model ← control
-← sim ← study ← viz ← cli. A module may import its own layer and the layers upstream of it,
+← sim ← batch ← study ← viz ← cli. A module may import its own layer and the layers upstream of it,
 never downstream; within a layer the module-level imports form no cycle; and no function-level
 import of a scara_pin module hides one (only the CLI defers its subcommands' imports, to start
 fast). Every module stays under about 400 lines.
@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "scara_pin"
-LAYERS = {"_base": 0, "model": 1, "control": 2, "sim": 3, "study": 4, "viz": 5, "cli": 6}
+LAYERS = {"_base": 0, "model": 1, "control": 2, "sim": 3, "batch": 4, "study": 5, "viz": 6, "cli": 7}
 MAX_LINES = 420
 
 

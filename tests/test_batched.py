@@ -7,16 +7,16 @@ import pinocchio as pin
 import pytest
 from numerics import assert_engines_agree, paper_circle
 
+from scara_pin.batch import dynamics as bd
+from scara_pin.batch.control import BatchedTerminalSliding, batched_controller
+from scara_pin.batch.simulate import BatchPlants, simulate_batch
 from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.exceptions import InvalidInputError
 from scara_pin.model.perturbations import Payload
 from scara_pin.model.scara import load_real_scara
 from scara_pin.model.scara_regressor import regressor, theta
-from scara_pin.sim import batched_dynamics as bd
 from scara_pin.sim import metrics, random_plants, scara_plant, simulate
-from scara_pin.sim.batched import BatchPlants, simulate_batch
-from scara_pin.sim.batched_control import BatchedTerminalSliding, batched_controller
 
 DURATION = 0.3
 WINDOWS = {"transient": (0.0, 0.25), "late": (0.1, 0.3), "point": (0.2, 0.2)}

@@ -8,6 +8,9 @@ import numpy as np
 import pytest
 from numerics import assert_engines_agree, circle_scenario
 
+from scara_pin.batch.adaptive import BatchedAdaptiveSliding
+from scara_pin.batch.control import batched_controller
+from scara_pin.batch.simulate import BatchPlants, simulate_batch
 from scara_pin.control.adaptive_sliding import AdaptiveTerminalSlidingController
 from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.controller import ReferencePoint
@@ -17,9 +20,6 @@ from scara_pin.model.perturbations import Payload
 from scara_pin.model.scara import load_real_scara
 from scara_pin.model.scara_regressor import regressor, theta
 from scara_pin.sim import metrics, random_plants, scara_plant, simulate
-from scara_pin.sim.batched import BatchPlants, simulate_batch
-from scara_pin.sim.batched_adaptive import BatchedAdaptiveSliding
-from scara_pin.sim.batched_control import batched_controller
 from scara_pin.study import eq15
 from scara_pin.study.scenarios import make_controller
 

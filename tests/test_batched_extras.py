@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 from numerics import paper_circle
 
+from scara_pin.batch.simulate import BatchNoise, BatchPlants, simulate_batch
 from scara_pin.control.adaptive_sliding import AdaptiveTerminalSlidingController
 from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.exceptions import InvalidInputError
 from scara_pin.model.scara_regressor import regressor, theta
 from scara_pin.sim import MeasurementNoise, metrics, random_plants, simulate
-from scara_pin.sim.batched import BatchNoise, BatchPlants, simulate_batch
 
 DURATION = 0.3
 WINDOWS = {"transient": (0.0, 0.25)}
@@ -158,7 +158,7 @@ def test_bad_noise_is_named(args, argument) -> None:
 
 def test_a_kernel_cache_compiled_from_other_sources_is_flushed(tmp_path) -> None:
     pytest.importorskip("numba")
-    from scara_pin.sim import batched_numba
+    from scara_pin.batch import numba_engine
 
     class Cache:
         _cache_path = str(tmp_path)
@@ -170,14 +170,14 @@ def test_a_kernel_cache_compiled_from_other_sources_is_flushed(tmp_path) -> None
     engine = ["_numba_kernels.run-223.py311.nbi", "_numba_newton.solve-34.py311.nbi", "_numba_implicit_c.x-9.py311.nbi"]
     for name in [*engine, "other.f-1.py311.nbi", "_numba_kernels.run-223.py311.1.nbc"]:
         (tmp_path / name).write_text("")
-    stamp = tmp_path / batched_numba._STAMP
+    stamp = tmp_path / numba_engine._STAMP
     stamp.write_text("compiled from older sources\n")
-    batched_numba.refresh_cache(Dispatcher)
+    numba_engine.refresh_cache(Dispatcher)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
-        [batched_numba._STAMP, "other.f-1.py311.nbi", "_numba_kernels.run-223.py311.1.nbc"]
+        [numba_engine._STAMP, "other.f-1.py311.nbi", "_numba_kernels.run-223.py311.1.nbc"]
     )
-    assert stamp.read_text().strip() == batched_numba.sources_digest()
-    batched_numba._refreshed.discard(str(tmp_path))
+    assert stamp.read_text().strip() == numba_engine.sources_digest()
+    numba_engine._refreshed.discard(str(tmp_path))
     (tmp_path / engine[0]).write_text("")
-    batched_numba.refresh_cache(Dispatcher)  # the same sources: the cache is kept
+    numba_engine.refresh_cache(Dispatcher)  # the same sources: the cache is kept
     assert (tmp_path / engine[0]).is_file()

@@ -9,16 +9,17 @@ import numpy as np
 import pytest
 from numerics import circle_scenario
 
+from scara_pin.batch import dynamics as bd
+from scara_pin.batch import numba_engine
+from scara_pin.batch.control import batched_controller
+from scara_pin.batch.implicit import BatchedImplicitSliding
+from scara_pin.batch.simulate import BatchPlants, simulate_batch
 from scara_pin.control.implicit_sliding import ImplicitTerminalSlidingController
 from scara_pin.exceptions import ImplicitSolverError, InvalidInputError
 from scara_pin.model.perturbations import Payload
 from scara_pin.model.scara import load_real_scara
 from scara_pin.model.scara_regressor import regressor, theta
-from scara_pin.sim import batched_dynamics as bd
-from scara_pin.sim import batched_numba, metrics, random_plants, scara_plant, simulate
-from scara_pin.sim.batched import BatchPlants, simulate_batch
-from scara_pin.sim.batched_control import batched_controller
-from scara_pin.sim.batched_implicit import BatchedImplicitSliding
+from scara_pin.sim import metrics, random_plants, scara_plant, simulate
 from scara_pin.study.scenarios import make_controller
 
 DURATION = 0.5  # long enough to matter: the transient and the start of tracking on the circle
@@ -145,7 +146,7 @@ def test_single_ticks_equal_the_controller_numpy_and_numba(scara) -> None:
     q, v, qd, vd, ad = _states(8, b)
     kernels = None
     if importlib.util.find_spec("numba") is not None:
-        from scara_pin.sim import _numba_implicit as kernels  # the compiled step, called from Python
+        from scara_pin.batch import _numba_implicit as kernels  # the compiled step, called from Python
     for ctrl in _variants(scara):
         law = batched_controller(ctrl)
         assert isinstance(law, BatchedImplicitSliding)
@@ -153,7 +154,7 @@ def test_single_ticks_equal_the_controller_numpy_and_numba(scara) -> None:
         tau = law.torque(q, v, qd, vd, ad)
         assert not law.unconverged.any()
         s, v_r, a_r = law.references(q, v, qd, vd, ad)
-        params = batched_numba.implicit_parameters(law)
+        params = numba_engine.implicit_parameters(law)
         mm = bd.mass_matrix(q, law.theta_model)
         y = bd.batch_regressor(q, v, v_r, a_r)
         y0 = np.einsum("ikb,kb->ib", y, np.broadcast_to(law.theta0, (11, b)))
@@ -198,12 +199,12 @@ def test_a_step_that_does_not_converge_is_that_plants_divergence(scara, circle) 
 
 def test_check_law_and_the_batched_form_are_checked(scara) -> None:
     law = batched_controller(_variants(scara)[2])  # K_l and α: numba runs every ITSM variant
-    batched_numba.check_law(law, False)
+    numba_engine.check_law(law, False)
     with pytest.raises(InvalidInputError) as info:
-        batched_numba.check_law(law, True)
+        numba_engine.check_law(law, True)
     assert info.value.argument == "record"
     with pytest.raises(InvalidInputError) as info:
-        batched_numba.check_law(object(), False)
+        numba_engine.check_law(object(), False)
     assert info.value.argument == "engine"
     other = ImplicitTerminalSlidingController(scara, regressor=lambda *a: np.zeros((4, 11)), theta0=np.ones(11))
     with pytest.raises(InvalidInputError) as info:

@@ -39,7 +39,7 @@ def test_all_is_sorted_and_complete():
     for name in scara_pin.__all__:
         assert hasattr(scara_pin, name), name
     public = {n for n in dir(scara_pin) if not n.startswith("_")}
-    packages = {"cli", "control", "exceptions", "model", "sim", "study", "urdf", "viz"}
+    packages = {"batch", "cli", "control", "exceptions", "model", "sim", "study", "urdf", "viz"}
     assert public - set(scara_pin.__all__) - packages == set()
     assert 25 <= len(scara_pin.__all__) <= 35, "the top-level API is a curated set of about 25-35 names"
 

@@ -10,8 +10,8 @@ nb = pytest.importorskip("numba")
 from numba import types  # noqa: E402
 from numba.core.errors import TypingError  # noqa: E402
 
-from scara_pin.sim._numba_ccall import call_c  # noqa: E402
-from scara_pin.sim._numba_implicit import WORKSPACE_SHAPES, workspace_nb  # noqa: E402
+from scara_pin.batch._numba_ccall import call_c  # noqa: E402
+from scara_pin.batch._numba_implicit import WORKSPACE_SHAPES, workspace_nb  # noqa: E402
 
 _P = types.CPointer(types.float64)
 

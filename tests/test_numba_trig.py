@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 pytest.importorskip("numba")
-from scara_pin.sim import _numba_kernels as kernels  # noqa: E402  (after the skip: numba is an extra)
+from scara_pin.batch import _numba_kernels as kernels  # noqa: E402  (after the skip: numba is an extra)
 
 #: One ulp on [0.5, 1): the largest error allowed against libm (the polynomials' truncation is
 #: below 3e-18, docs/batched.md; the rest is the rounding of the last operations).

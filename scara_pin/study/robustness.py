@@ -31,9 +31,9 @@ from typing import TYPE_CHECKING, Any
 from .. import _json as strict_json
 from .. import _outputs
 from .._optional import require
+from ..batch import numba_engine
 from ..exceptions import InvalidInputError
 from ..model.scara import load_scara
-from ..sim import batched_numba
 from ..sim.actuators import TorqueLimit
 from ..sim.results import SimulationResult
 from .robustness_batched import batched_laws, implicit_laws, warm_up
@@ -196,7 +196,7 @@ def preflight(settings: Settings, nominal: object) -> None:
     for name, law in batched_laws(settings, nominal).items():
         if settings.engine == "numba":
             try:
-                batched_numba.check_law(law, False)
+                numba_engine.check_law(law, False)
             except InvalidInputError:
                 expected = f"'numpy' or 'simulate' for controller {name}"
                 raise InvalidInputError("engine", settings.engine, expected, "numba does not run its law") from None

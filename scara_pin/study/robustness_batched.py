@@ -1,10 +1,10 @@
 """A robustness study's chunk on the batched simulator: the chunk's runs under each law at once.
 
 :func:`run_chunk_batched` gives the rows :func:`~scara_pin.study.robustness_runs.run_chunk`
-gives with ``engine="simulate"``, from :func:`~scara_pin.sim.batched.simulate_batch` on the
+gives with ``engine="simulate"``, from :func:`~scara_pin.batch.simulate.simulate_batch` on the
 settings' engine (``"numba"`` or ``"numpy"``): the same plants (run i's from (seed, i),
 :func:`~scara_pin.study.robustness_runs.run_plant`), the same noise (run i's seed, one
-generator a plant, :class:`~scara_pin.sim.batched_plants.BatchNoise`), the same saturation,
+generator a plant, :class:`~scara_pin.batch.plants.BatchNoise`), the same saturation,
 the same scenario, and the same metrics, accumulated on the fly instead of read from a stored
 run:
 
@@ -30,16 +30,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..batch import numba_engine
+from ..batch.control import batched_controller
+from ..batch.implicit import BatchedImplicitSliding
+from ..batch.plants import BatchNoise, BatchPlants, BatchResult
+from ..batch.simulate import simulate_batch
 from ..control.references import JointReference, TabulatedReference
 from ..exceptions import InvalidInputError
 from ..model.robot import Robot
 from ..model.scara import load_scara
-from ..sim import batched_numba
 from ..sim.actuators import TorqueLimit
-from ..sim.batched import simulate_batch
-from ..sim.batched_control import batched_controller
-from ..sim.batched_implicit import BatchedImplicitSliding
-from ..sim.batched_plants import BatchNoise, BatchPlants, BatchResult
 from ..sim.chatter import tick_summary
 from ..sim.metrics import CORNER_WINDOW, STATIONARY_WINDOW, TRANSIENT_WINDOW
 from .robustness_draws import CHATTER, COLUMNS, _within, base_scenario, blank_row, head, run_plant
@@ -98,7 +98,7 @@ def run_chunk_batched(settings: Settings, runs: Sequence[int]) -> list[dict[str,
 
     Raises:
         InvalidInputError: ``engine`` ``"simulate"`` (not this runner's), or a controller whose
-            law the engine does not batch (named by :func:`~scara_pin.sim.batched.simulate_batch`).
+            law the engine does not batch (named by :func:`~scara_pin.batch.simulate.simulate_batch`).
     """
     if settings.engine == "simulate":
         raise InvalidInputError("engine", settings.engine, "'numba' or 'numpy' (the batched engines)")
@@ -167,7 +167,7 @@ def warm_up(settings: Settings, part: str) -> None:
 
     ``part`` ``"kernel"``: the kernel (``_numba_kernels.run``), by run 0 under CTC (the rows
     thrown away), which does not need the implicit step; ``"implicit"``: the implicit step's C
-    function (:func:`~scara_pin.sim.batched_numba.implicit_address`). A cold study runs the two
+    function (:func:`~scara_pin.batch.numba_engine.implicit_address`). A cold study runs the two
     on two workers at once (:func:`scara_pin.study.robustness.run_study`): about 44 s and 26 s
     instead of 70 s one after the other (docs/batched.md, "Compile time").
 
@@ -175,7 +175,7 @@ def warm_up(settings: Settings, part: str) -> None:
         InvalidInputError: ``part`` not one of the two.
     """
     if part == "implicit":
-        batched_numba.implicit_address()
+        numba_engine.implicit_address()
     elif part == "kernel":
         run_chunk_batched(dataclasses.replace(settings, controllers=("CTC",)), [0])
     else:

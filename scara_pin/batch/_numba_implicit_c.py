@@ -1,8 +1,8 @@
 """The implicit TSM's step as a C function (a numba ``cfunc``) that the compiled kernel calls by address.
 
-Importing this module compiles :func:`implicit_c` (with :func:`~scara_pin.sim._numba_implicit.implicit_torque`
+Importing this module compiles :func:`implicit_c` (with :func:`~scara_pin.batch._numba_implicit.implicit_torque`
 and every function it calls), or loads it from numba's disk cache: load it through
-:func:`scara_pin.sim.batched_numba.implicit_address`. Why a C function: the kernel
+:func:`scara_pin.batch.numba_engine.implicit_address`. Why a C function: the kernel
 (``_numba_kernels.run``) then holds only its address, a run-time integer, and compiles without
 the implicit step; a cold study compiles the two at once on two workers (docs/batched.md,
 "Compile time").

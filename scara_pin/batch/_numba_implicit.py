@@ -1,4 +1,4 @@
-"""The implicit terminal sliding step compiled (numba): the kernel's ``law == 2`` (load it through batched_numba).
+"""The implicit terminal sliding step compiled (numba): the kernel's ``law == 2`` (load it through numba_engine).
 
 A port of :func:`scara_pin.control.implicit_step.solve_unchecked` (that module's docstring is
 the method: σ = 0 on the sliding set, the reduced problem on the null set of Yᵀ, damped Newton
@@ -21,7 +21,7 @@ converge" for that plant and goes on with the others); nothing raises inside the
 
 The kernel calls :func:`implicit_torque` through the C function of ``_numba_implicit_c`` by
 its address. Numba's disk cache keys each function on its own file's time stamp only;
-:func:`scara_pin.sim.batched_numba.refresh_cache` empties every ``_numba_*`` function's cache
+:func:`scara_pin.batch.numba_engine.refresh_cache` empties every ``_numba_*`` function's cache
 when any of their sources changes.
 """
 
@@ -383,7 +383,7 @@ def implicit_torque(mm, s, y, params, tau, work):
         mm: M̂'s entries (M11, M12, M13, M22, M23, M33, M44) of the nominal model.
         s: s_k (4,).
         y: Y (4, 11) at the tick.
-        params: :func:`scara_pin.sim.batched_numba.implicit_parameters`.
+        params: :func:`scara_pin.batch.numba_engine.implicit_parameters`.
         tau: (4,), in and out.
         work: :func:`workspace_nb`'s, the plant's own (its last σ in row 20 of the vectors).
     """

@@ -9,13 +9,13 @@ plant b has its own estimate θ̂_b, the column b of an (11, B) array that :meth
 
 (T the controller's period, Γ diagonal, the clip element-wise; the module docstring of
 :mod:`scara_pin.control.adaptive_sliding` derives the law and its box). The TSM part (s, q̇r, q̈r,
-Y, the reaching and robust terms) is :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`'s
+Y, the reaching and robust terms) is :class:`~scara_pin.batch.control.BatchedTerminalSliding`'s
 one implementation, called with θ̂ in place of θ0; this module adds the update. The law is
 composed with that object rather than derived from its class because
-:func:`~scara_pin.sim.batched_control.batched_controller`, which builds both, lives in that module
+:func:`~scara_pin.batch.control.batched_controller`, which builds both, lives in that module
 (a subclass here would make the two modules import each other).
 
-The compiled engine runs the same law (:mod:`scara_pin.sim._numba_adaptive`, ``law == 3`` in
+The compiled engine runs the same law (:mod:`scara_pin.batch._numba_adaptive`, ``law == 3`` in
 the kernel); :func:`adaptation_parameters` gives it Γ's step and the box. Unchecked, as the
 other batched laws: the simulator passes finite float64 (4, B) arrays.
 """
@@ -34,7 +34,7 @@ class BatchedAdaptiveSliding:
         controller: the single-run ATSM whose gains, Γ, box, period and θ0 are used (its
             ``record`` is not: the batched law keeps the current θ̂ only).
         sliding: the batched TSM of the same controller (a
-            :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`), whose arithmetic
+            :class:`~scara_pin.batch.control.BatchedTerminalSliding`), whose arithmetic
             computes τ and Y.
 
     Attributes:

@@ -1,4 +1,4 @@
-"""The compiled kernels of :mod:`scara_pin.sim.batched_numba` (imports numba: load it through that module).
+"""The compiled kernels of :mod:`scara_pin.batch.numba_engine` (imports numba: load it through that module).
 
 Module-level functions, so that numba caches their machine code on disk (``cache=True``,
 beside this file in ``__pycache__``): the first run after an install or a change of this file
@@ -89,7 +89,7 @@ def sincos_many(x, s, c, n):
 
 
 @nb.njit(inline="always", **JIT)
-def inverse(q, v, th, out):  # out = C q̇ + G; returns M's entries (batched_dynamics)
+def inverse(q, v, th, out):  # out = C q̇ + G; returns M's entries (batch.dynamics)
     s2, c2 = sincos(q[1])
     s3, c3 = sincos(q[2])
     c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
@@ -146,7 +146,7 @@ def deriv(x, tau, th, fv, fc, frictionless, h, out):  # ẋ = (q̇, M⁻¹(τ �
 
 @nb.njit(inline="always", **JIT)
 def regressor_into(q, v, vr, ar, y):
-    """Y(q, q̇, q̇r, q̈r) into y (4, 11), its non-zero entries (batched_dynamics.batch_regressor)."""
+    """Y(q, q̇, q̇r, q̈r) into y (4, 11), its non-zero entries (batch.dynamics.batch_regressor)."""
     s2, c2 = sincos(q[1])
     s3, c3 = sincos(q[2])
     c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
@@ -180,7 +180,7 @@ def regressor_into(q, v, vr, ar, y):
 
 @nb.njit(inline="always", **JIT)
 def tsm_torque(x, qd, vd, ad, arrays, scalars, y, s, v_r, a_r, yts, tau):
-    """The explicit TSM (batched_control.BatchedTerminalSliding, diagonal K and K_l) into tau (4,)."""
+    """The explicit TSM (batch.control.BatchedTerminalSliding, diagonal K and K_l) into tau (4,)."""
     lam, alpha, kd, kl, mask, th0 = arrays
     p, r, eps, band_a, band_b, rho, layer, linear = scalars
     for j in range(4):

@@ -1,6 +1,6 @@
-"""The adaptive TSM's update in the compiled engine (imports numba: load it through :mod:`scara_pin.sim.batched_numba`).
+"""The adaptive TSM's update in the compiled engine (imports numba: load through :mod:`scara_pin.batch.numba_engine`).
 
-One plant's tick of :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding` in
+One plant's tick of :class:`~scara_pin.batch.adaptive.BatchedAdaptiveSliding` in
 ``_numba_kernels.run`` (``law == 3``): the kernel calls ``tsm_torque`` with the plant's θ̂ in
 place of θ0 (the TSM's one compiled code path), then :func:`adapt` advances θ̂ in place,
 
@@ -8,7 +8,7 @@ place of θ0 (the TSM's one compiled code path), then :func:`adapt` advances θ�
 
 from that tick's Y (4, 11) and s (4,). This module imports nothing from ``_numba_kernels``, which
 imports it. Numba's disk cache of ``run`` is keyed on the content (sha256) of
-``_numba_kernels.py`` alone; :func:`scara_pin.sim.batched_numba.refresh_cache` flushes it when
+``_numba_kernels.py`` alone; :func:`scara_pin.batch.numba_engine.refresh_cache` flushes it when
 this file (or any ``_numba_*.py``) has changed since it was compiled.
 """
 

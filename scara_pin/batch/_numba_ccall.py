@@ -7,7 +7,7 @@ integer or a bool as an int64. The address is a run-time value, so a function th
 ``call_c`` neither compiles the callee nor keeps its address in its machine code, and numba can
 cache it. The callee's C signature must match exactly (``_numba_implicit_c.SIGNATURE`` for the
 kernel); a wrong address or signature is undefined behaviour, so only
-:func:`scara_pin.sim.batched_numba.run_kernel` passes one.
+:func:`scara_pin.batch.numba_engine.run_kernel` passes one.
 """
 
 # ruff: noqa: ANN001, ANN202  (a numba intrinsic: numba types the arguments at the call)

@@ -1,7 +1,7 @@
 """The compile options every function of the compiled engine shares (``_numba_*``; no numba import here).
 
 * ``cache``: machine code kept on disk beside the sources (``__pycache__``, or
-  ``NUMBA_CACHE_DIR``), checked against them by :func:`scara_pin.sim.batched_numba.refresh_cache`.
+  ``NUMBA_CACHE_DIR``), checked against them by :func:`scara_pin.batch.numba_engine.refresh_cache`.
 * ``fastmath={"contract"}``: LLVM may fuse a·b + c into one FMA (a rounding less); no other
   fast-math licence, so NaN and inf still reach the divergence checks.
 * ``error_model="numpy"``: a division by zero gives ±inf or NaN, as numpy's, instead of raising

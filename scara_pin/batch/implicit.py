@@ -8,9 +8,9 @@ tolerance and iteration limits, so the law has one set of parameters):
     τ = Y θ0 + M̂ (σ − s_k) / T,   σ = argmin F (implicit_sliding, Eqs. 1–2),
 
 with s_k, q̇r, q̈r the explicit surface's (the ε band of
-:class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`), Y the batched closed-form
+:class:`~scara_pin.batch.control.BatchedTerminalSliding`), Y the batched closed-form
 regressor and M̂ the closed form of the nominal model
-(:func:`~scara_pin.sim.batched_dynamics.mass_matrix`, Pinocchio's CRBA in the single-run law;
+(:func:`~scara_pin.batch.dynamics.mass_matrix`, Pinocchio's CRBA in the single-run law;
 they agree to rounding).
 
 Why the step stays per plant on this engine. σ comes from
@@ -19,7 +19,7 @@ once per plant and tick: the step branches plant by plant (σ = 0 in closed form
 set, a reduced problem on the null set of Yᵀ, damped Newton with a line search whose length
 differs per plant, the λ-root fallback), so a vectorised Newton would be a second copy of that
 logic with masks at every branch, to be kept in step with the first; here the math has one
-source and the numba engine (:mod:`scara_pin.sim._numba_implicit`) is the fast path. The cost:
+source and the numba engine (:mod:`scara_pin.batch._numba_implicit`) is the fast path. The cost:
 about 10⁴ plant-ticks/s (docs/batched.md).
 
 A plant whose step does not converge (:class:`~scara_pin.exceptions.ImplicitSolverError`) gets
@@ -35,7 +35,7 @@ from ..control.implicit_sliding import ImplicitTerminalSlidingController
 from ..control.implicit_step import solve_unchecked
 from ..exceptions import ImplicitSolverError, InvalidInputError
 from ..model.scara_regressor import regressor
-from .batched_dynamics import batch_regressor, mass_matrix
+from .dynamics import batch_regressor, mass_matrix
 
 
 class BatchedImplicitSliding:
@@ -46,7 +46,7 @@ class BatchedImplicitSliding:
 
     Args:
         controller: the single-run ITSM whose gains, solver settings and nominal model are used.
-        surface: the :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding` of the
+        surface: the :class:`~scara_pin.batch.control.BatchedTerminalSliding` of the
             controller's surface (K, Λ, α, p, ε; ρ = 0), whose ε band this law uses;
             ``batched_controller`` builds it (this module cannot import that one: it imports this).
 

@@ -4,7 +4,7 @@
 :class:`BatchNoise` the measurement noise of each plant (one seeded generator a plant, drawn as
 ``simulate`` draws it, so that plant b under ``BatchNoise`` sees the noise a ``simulate`` run with
 ``MeasurementNoise(q_std, v_std, seeds[b])`` sees), :class:`BatchResult` the metrics and
-divergences of a :func:`~scara_pin.sim.batched.simulate_batch` run.
+divergences of a :func:`~scara_pin.batch.simulate.simulate_batch` run.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from ..exceptions import InvalidInputError
 from ..model.friction import friction_parameters
 from ..model.robot import Robot
 from ..model.scara_regressor import COLUMNS
-from .batched_control import nominal_theta
-from .disturbances import _std, noise_std
+from ..sim.disturbances import _std, noise_std
+from .control import nominal_theta
 
 #: Most plants one batch may hold (a bound on the working arrays, which grow with B).
 MAX_BATCH = 1_000_000

@@ -1,18 +1,18 @@
 """B SCARA plants under one control law, advanced together: the batched simulator.
 
 :func:`simulate_batch` is :func:`~scara_pin.sim.simulator.simulate` for B plants at once, on
-the closed-form dynamics (:mod:`scara_pin.sim.batched_dynamics`, one source with the
+the closed-form dynamics (:mod:`scara_pin.batch.dynamics`, one source with the
 controllers' regressor) instead of Pinocchio, on one of two engines: numpy over B (the default,
 joint-major (4, B) arrays, every batched law, no compilation and no extra dependency) or numba,
-plant by plant over the cores (``engine="numba"``, :mod:`scara_pin.sim.batched_numba`, about 5×
+plant by plant over the cores (``engine="numba"``, :mod:`scara_pin.batch.numba_engine`, about 5×
 faster: ``benchmarks/bench_batched.py``, docs/batched.md). The same sampled-data loop:
-every ``dt`` the law (:mod:`scara_pin.sim.batched_control`) computes τ_k from the tick's state,
+every ``dt`` the law (:mod:`scara_pin.batch.control`) computes τ_k from the tick's state,
 τ_k is held while ``substeps`` classical RK4 steps advance every plant's M q̈ + C q̇ + G +
 τ_f(q̇) = τ, each plant with its own base parameters θ and friction (:class:`BatchPlants`; a
 payload enters through θ, :meth:`BatchPlants.from_robots` of a
 :func:`~scara_pin.sim.plants.scara_plant`).
 
-Nothing is stored per tick: the metrics are accumulated on the fly (:mod:`scara_pin.sim.batched_metrics`):
+Nothing is stored per tick: the metrics are accumulated on the fly (:mod:`scara_pin.batch.metrics`):
 the largest Cartesian error over each window, at the ticks (``signal="ticks"``) and between
 them (``"continuous"``: 10 points a tick, the cubic Hermite dense output of
 :mod:`scara_pin.sim.dense` on the same RK4 nodes, one extra derivative a tick), as
@@ -25,7 +25,7 @@ joint, reason), its metrics become NaN, and its state is parked on the reference
 on.
 
 Modelled as ``simulate`` models them: measurement noise, one seeded generator a plant
-(:class:`~scara_pin.sim.batched_plants.BatchNoise`), and torque saturation (``torque_limit``).
+(:class:`~scara_pin.batch.plants.BatchNoise`), and torque saturation (``torque_limit``).
 Optional outputs: each plant's settling time (``settle_tolerance``) and the tick torques from a
 time on (``torque_from``, for the chattering metrics). Not modelled (use ``simulate``): kicks,
 torque disturbances, encoders, delays, hard stops.
@@ -46,16 +46,16 @@ from ..exceptions import InvalidInputError
 from ..model.friction import VELOCITY_SCALE
 from ..model.robot import Robot
 from ..model.scara_ik import ScaraKinematics
-from . import batched_numba
-from .actuators import torque_limit as checked_torque_limit
-from .batched_control import batched_controller, nominal_theta
-from .batched_dynamics import forward_dynamics
-from .batched_metrics import MetricAccumulator, fine_schedule
-from .batched_plants import MAX_BATCH, BatchNoise, BatchPlants, BatchResult
-from .dense import DEFAULT_FINE_POINTS, fine_reference
-from .limits import position_limits
-from .metrics import SETTLED_HOLD
-from .simulator import DEFAULT_SUBSTEPS, _max_error, _positive, _ticks
+from ..sim.actuators import torque_limit as checked_torque_limit
+from ..sim.dense import DEFAULT_FINE_POINTS, fine_reference
+from ..sim.limits import position_limits
+from ..sim.metrics import SETTLED_HOLD
+from ..sim.simulator import DEFAULT_SUBSTEPS, _max_error, _positive, _ticks
+from . import numba_engine
+from .control import batched_controller, nominal_theta
+from .dynamics import forward_dynamics
+from .metrics import MetricAccumulator, fine_schedule
+from .plants import MAX_BATCH, BatchNoise, BatchPlants, BatchResult
 
 #: The default metric windows [s]: the paper's transient and stationary windows (sim.metrics).
 DEFAULT_WINDOWS = {"transient": (0.0, 0.25), "stationary": (0.5, 3.0)}
@@ -140,7 +140,7 @@ def simulate_batch(
     Args:
         plants: the B plants (:class:`BatchPlants`).
         controller: a single-run CTC, explicit, implicit or adaptive TSM with a batched form
-            (:func:`~scara_pin.sim.batched_control.batched_controller`).
+            (:func:`~scara_pin.batch.control.batched_controller`).
         reference: as ``simulate``'s (t [s] → (q_d, q̇_d, q̈_d)), evaluable between the ticks.
         duration: simulated time [s], a whole number ≥ 1 of ``dt``.
         nominal: the SCARA whose kinematics (tool positions) and joint limits the plants share.
@@ -161,8 +161,8 @@ def simulate_batch(
         torque_from: also keep the torque of every tick from this time on [s] (``tau_ticks``,
             N'·B·4 floats: what the chattering metrics read).
         record: also keep every tick's configuration (``q_ticks``, N·B·4 floats: for checks).
-        engine: ``"numpy"`` (every law) or ``"numba"`` (:mod:`scara_pin.sim.batched_numba`,
-            the extra ``fast``, the laws :func:`~scara_pin.sim.batched_numba.check_law`
+        engine: ``"numpy"`` (every law) or ``"numba"`` (:mod:`scara_pin.batch.numba_engine`,
+            the extra ``fast``, the laws :func:`~scara_pin.batch.numba_engine.check_law`
             accepts); the two agree to rounding.
 
     Returns:
@@ -203,7 +203,7 @@ def simulate_batch(
     upper = None if stops is None else np.array(stops.upper)[:, None]
     run = _Run(plants, law, (qr, vr, ar), acc, bound, (lower, upper), (substeps, m), dt, samples, first, limit)
     if engine == "numba":
-        batched_numba.check_law(law, record)
+        numba_engine.check_law(law, record)
         return _run_numba(run, x, kin)
     return _run_numpy(run, x, record)
 
@@ -342,9 +342,9 @@ def _run_numpy(run: _Run, x: np.ndarray, record: bool) -> BatchResult:
 
 
 def _run_numba(run: _Run, x: np.ndarray, kin: ScaraKinematics) -> BatchResult:
-    """:func:`simulate_batch` on the compiled engine (:mod:`scara_pin.sim.batched_numba`)."""
+    """:func:`simulate_batch` on the compiled engine (:mod:`scara_pin.batch.numba_engine`)."""
     extras = (run.noise, run.first, run.acc.tolerance, run.torque_limit)
-    outputs = batched_numba.run(
+    outputs = numba_engine.run(
         run.plants, run.law, x, run.refs, run.acc, kin, run.bound, run.limits, run.steps, run.dt, extras
     )
     cont, tick, joint, final, when, codes, theta_hat, taus, last_above = outputs
@@ -354,7 +354,7 @@ def _run_numba(run: _Run, x: np.ndarray, kin: ScaraKinematics) -> BatchResult:
     acc.joint = joint
     acc.last_above = last_above
     alive = codes[0] == 0
-    why = np.array(batched_numba.REASONS, dtype=str)[codes[0]]
+    why = np.array(numba_engine.REASONS, dtype=str)[codes[0]]
     extra = {} if taus is None else {"tau_ticks": np.moveaxis(taus, 1, 0)}
     if theta_hat is not None:
         extra["theta_hat"] = np.ascontiguousarray(theta_hat.T)

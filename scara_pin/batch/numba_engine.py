@@ -1,6 +1,6 @@
 """The batched simulator's compiled engine (numba, the optional extra ``fast``): CTC, TSM and ITSM, plant by plant.
 
-Why numba: the numpy engine (:mod:`scara_pin.sim.batched`) runs each operation over B plants
+Why numba: the numpy engine (:mod:`scara_pin.batch.simulate`) runs each operation over B plants
 but makes a temporary array of B floats for each of the several hundred operations of a tick (8
 RK4 stages, the law, 10 dense-output points with their kinematics), and is bound by that memory
 traffic at about 3·10⁵ plant-ticks/s (``benchmarks/bench_batched.py``, docs/batched.md).
@@ -8,22 +8,22 @@ Compiled, one plant's whole run stays in registers and a few 8-float scratch arr
 plants are split over the cores (``numba.prange``).
 
 The same formulas as the numpy engine, in the same order: the closed form of
-:mod:`scara_pin.sim.batched_dynamics` (M by its adjugate, C q̇ + G, friction), RK4 with the
-torque held, the Hermite weights of :class:`~scara_pin.sim.batched_metrics.MetricAccumulator`
+:mod:`scara_pin.batch.dynamics` (M by its adjugate, C q̇ + G, friction), RK4 with the
+torque held, the Hermite weights of :class:`~scara_pin.batch.metrics.MetricAccumulator`
 and its window rules. Two differences of rounding: sin and cos from one reduction and two
 Taylor polynomials (``_numba_kernels.sincos``, within 1.1e-16 of libm) and fused multiply-adds;
 so the two engines agree to rounding (``tests/test_batched.py``), not bit for bit. Laws: CTC
 with diagonal gains and K_i = 0 (the paper's Table 2) and the explicit TSM with diagonal K and
-K_l (the variants of :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`, libm's
+K_l (the variants of :class:`~scara_pin.batch.control.BatchedTerminalSliding`, libm's
 ``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, ``_numba_adaptive``);
 the implicit TSM (every variant of
-:class:`~scara_pin.sim.batched_implicit.BatchedImplicitSliding`; its step in
-:mod:`scara_pin.sim._numba_implicit`, compiled apart as a C function that the kernel calls by
+:class:`~scara_pin.batch.implicit.BatchedImplicitSliding`; its step in
+:mod:`scara_pin.batch._numba_implicit`, compiled apart as a C function that the kernel calls by
 address (:func:`implicit_address`), a plant whose step does not converge recorded with
 reason 5); anything else runs on the numpy engine.
 
 Numba is imported on the first call of :func:`run_kernel`, which compiles the kernel or loads it
-from numba's disk cache (docs/batched.md gives both times); ``import scara_pin.sim.batched_numba``
+from numba's disk cache (docs/batched.md gives both times); ``import scara_pin.batch.numba_engine``
 needs no numba.
 """
 
@@ -41,12 +41,12 @@ from ..exceptions import InvalidInputError
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
 from ..model.scara_ik import ScaraKinematics
-from .batched_adaptive import BatchedAdaptiveSliding, adaptation_parameters
-from .batched_control import BatchedComputedTorque, BatchedTerminalSliding
-from .batched_implicit import BatchedImplicitSliding
-from .batched_metrics import MetricAccumulator
+from .adaptive import BatchedAdaptiveSliding, adaptation_parameters
+from .control import BatchedComputedTorque, BatchedTerminalSliding
+from .implicit import BatchedImplicitSliding
+from .metrics import MetricAccumulator
 
-#: Divergence codes of the kernel, in the order of the reasons of :mod:`scara_pin.sim.batched`.
+#: Divergence codes of the kernel, in the order of the reasons of :mod:`scara_pin.batch.simulate`.
 REASONS = (
     "",
     "joint error beyond max_error",
@@ -104,7 +104,7 @@ def refresh_cache(dispatcher: object) -> None:
 def _kernels() -> object:
     """The kernel module (numba imported), its disk cache checked against the sources (:func:`refresh_cache`)."""
     require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
-    kernels = require("scara_pin.sim._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
+    kernels = require("scara_pin.batch._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
     refresh_cache(kernels.run)
     return kernels
 
@@ -118,7 +118,7 @@ def implicit_address() -> int:
     (:func:`scara_pin.study.robustness_batched.warm_up`).
     """
     _kernels()  # the cache refreshed before the C function loads from it
-    step = require("scara_pin.sim._numba_implicit_c", "fast", purpose="the implicit TSM's compiled step")
+    step = require("scara_pin.batch._numba_implicit_c", "fast", purpose="the implicit TSM's compiled step")
     return int(step.implicit_c.address)
 
 
@@ -236,10 +236,10 @@ def run(
     dt: float,
     extras: tuple = (None, None, None, None),
 ) -> tuple:
-    """:func:`~scara_pin.sim.batched.simulate_batch`'s run on this engine: the kernel's arguments from its state.
+    """:func:`~scara_pin.batch.simulate.simulate_batch`'s run on this engine: the kernel's arguments from its state.
 
     Args:
-        plants: the :class:`~scara_pin.sim.batched.BatchPlants`.
+        plants: the :class:`~scara_pin.batch.simulate.BatchPlants`.
         law: the batched law (checked by :func:`check_law`).
         x: the initial states (8, B) [rad | m, rad/s | m/s].
         refs: (q_d, q̇_d, q̈_d) at the ticks, each (N, 4).

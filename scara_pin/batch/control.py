@@ -2,7 +2,7 @@
 
 Each batched law is built from a single-run controller (:func:`batched_controller`), reading its
 gains and nominal model, so the law has one set of parameters; what changes is the
-arithmetic, on joint-major arrays (4, B) (:mod:`scara_pin.sim.batched_dynamics`):
+arithmetic, on joint-major arrays (4, B) (:mod:`scara_pin.batch.dynamics`):
 
 * :class:`BatchedComputedTorque`: τ = M̂ (q̈_d + K_v (q̇_d − q̇) + K_p (q_d − q) + K_i ∫) + Ĉ q̇ + Ĝ
   (:mod:`scara_pin.control.computed_torque`), M̂, Ĉ q̇ + Ĝ in closed form on θ̂ = θ(nominal).
@@ -10,9 +10,9 @@ arithmetic, on joint-major arrays (4, B) (:mod:`scara_pin.sim.batched_dynamics`)
   φ with its ε band, q̇r, q̈r, s, the batched regressor Y, the robust term and the reaching
   term, with numpy's ``power`` in place of libm's ``pow`` (the last bit may differ: the law
   agrees to rounding, ``tests/test_batched.py`` checks 1e-12 N·m a tick).
-* :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding`: the adaptive TSM, this TSM
+* :class:`~scara_pin.batch.adaptive.BatchedAdaptiveSliding`: the adaptive TSM, this TSM
   on a per-plant estimate θ̂ (11, B) with its clipped Slotine–Li update.
-* :class:`~scara_pin.sim.batched_implicit.BatchedImplicitSliding` (its own module): the implicit
+* :class:`~scara_pin.batch.implicit.BatchedImplicitSliding` (its own module): the implicit
   TSM (:mod:`scara_pin.control.implicit_sliding`) on this surface, its step plant by plant.
 
 The controller's nominal robot must be the SCARA with the nominal arm lengths d2, d3
@@ -33,9 +33,9 @@ from ..model.parameters import D2, D3
 from ..model.robot import Robot
 from ..model.scara import scara_geometry
 from ..model.scara_regressor import regressor, theta
-from .batched_adaptive import BatchedAdaptiveSliding
-from .batched_dynamics import batch_regressor, inverse_dynamics
-from .batched_implicit import BatchedImplicitSliding
+from .adaptive import BatchedAdaptiveSliding
+from .dynamics import batch_regressor, inverse_dynamics
+from .implicit import BatchedImplicitSliding
 
 
 def nominal_theta(robot: Robot, name: str = "controller") -> np.ndarray:
@@ -191,7 +191,7 @@ class BatchedTerminalSliding:
         """(τ, Y (4, 11, B)) of :meth:`torque` on the parameters ``th``, (11, 1) or (11, B).
 
         The law's one implementation, shared with
-        :class:`~scara_pin.sim.batched_adaptive.BatchedAdaptiveSliding`, which passes its θ̂.
+        :class:`~scara_pin.batch.adaptive.BatchedAdaptiveSliding`, which passes its θ̂.
         """
         s, v_r, a_r = self.references(q, v, q_d, v_d, a_d)
         self.sliding_variable = s

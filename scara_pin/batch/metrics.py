@@ -4,7 +4,7 @@ The continuous signal is :mod:`scara_pin.sim.dense`'s: on each substep the cubic
 interpolant of the RK4 solution from the states and derivatives at its ends, evaluated at the
 fine times t_k + j·dt/m (j = 0 … m − 1, and the last tick), the same weights and the same fine
 times as ``simulate``'s ``result.fine``. Each tick's m points are made, turned into tool
-positions (:func:`~scara_pin.sim.batched_dynamics.tool_positions`), compared with the
+positions (:func:`~scara_pin.batch.dynamics.tool_positions`), compared with the
 reference's (precomputed once for the whole run, shared by the plants) and folded into running
 maxima, then dropped: memory is O(B), not O(B · N · m).
 
@@ -24,7 +24,7 @@ import numpy as np
 from .._validation import real_scalar
 from ..exceptions import InvalidInputError
 from ..model.scara_ik import ScaraKinematics
-from .batched_dynamics import tool_positions
+from .dynamics import tool_positions
 
 
 def fine_schedule(dt: float, n: int, m: int) -> tuple[np.ndarray, np.ndarray]:

@@ -1,6 +1,6 @@
-"""Damped Newton on the implicit TSM's F, compiled, and its small linear algebra (load through batched_numba).
+"""Damped Newton on the implicit TSM's F, compiled, and its small linear algebra (load through numba_engine).
 
-The pieces of :mod:`scara_pin.sim._numba_implicit` (which says what the port keeps and what
+The pieces of :mod:`scara_pin.batch._numba_implicit` (which says what the port keeps and what
 differs from :mod:`scara_pin.control.implicit_step`): :func:`newton` is
 ``implicit_step._newton`` in y = sig(σ)^r on the leading n ≤ 4 coordinates of preallocated
 scratch; :func:`eigh` the Gram matrix's eigenvalues by cyclic Jacobi; :func:`solve` Gaussian

@@ -1,4 +1,4 @@
-"""The SCARA's closed-form dynamics vectorised over B plants: the kernels of :mod:`scara_pin.sim.batched`.
+"""The SCARA's closed-form dynamics vectorised over B plants: the kernels of :mod:`scara_pin.batch.simulate`.
 
 One source: :func:`scara_pin.model.scara_regressor.regressor` (Y(q, q̇, q̇r, q̈r) θ = M q̈r +
 C q̇r + G, :data:`~scara_pin.model.scara_regressor.COLUMNS`). :func:`batch_regressor` is that
