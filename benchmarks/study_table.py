@@ -27,7 +27,7 @@ import numpy as np
 from scara_pin.model.scara import load_scara
 from scara_pin.sim.actuators import TorqueLimit
 from scara_pin.study.robustness import load_results, load_settings, rerun
-from scara_pin.study.robustness_runs import base_scenario, measurement_noise, run_plant, score
+from scara_pin.study.robustness.runs import base_scenario, measurement_noise, run_plant, score
 from scara_pin.study.scenarios import make_controller, run_scenario, with_changes
 
 LABELS = {"CTC": "CTC", "TSM": "TSM (the paper's, explicit)", "ITSM": "ITSM (implicit)", "ATSM": "ATSM (adaptive)"}

@@ -322,7 +322,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_reproduce)
     p = sub.add_parser("robustness", help="many plants, payloads, noise and controllers on Dask (resumable)")
-    from .study.robustness_options import add_arguments as robustness_arguments
+    from .study.robustness.options import add_arguments as robustness_arguments
 
     robustness_arguments(p)
     p.set_defaults(func=_cmd_robustness)

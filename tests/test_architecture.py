@@ -111,15 +111,16 @@ def test_readme_map_matches_the_tree():
     text = (PACKAGE.parent / "README.md").read_text()
     block = text.split("<!-- package-map:start", 1)[1].split("<!-- package-map:end -->", 1)[0]
     block = block.split("```", 2)[1]
-    listed, package = set(), None
+    listed, packages = set(), {}  # indent → the package opened at that indent (subpackages nest)
     for line in block.splitlines():
         stripped = line.strip()
         indent = len(line) - len(stripped)
         name = stripped.split(" ", 1)[0]
-        if name.endswith("/") and indent == 2:
-            package = name[:-1]
+        if name.endswith("/") and indent >= 2:
+            packages = {i: p for i, p in packages.items() if i < indent}
+            packages[indent] = name[:-1]
         elif name.endswith(".py"):
-            listed.add(name if indent == 2 else f"{package}/{name}")
+            listed.add("/".join([p for i, p in sorted(packages.items()) if i < indent] + [name]))
     actual = {
         str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if p.name != "__init__.py" or p.parent == PACKAGE
     }

@@ -20,9 +20,12 @@ from scara_pin import cli
 from scara_pin._outputs import verify
 from scara_pin.exceptions import InvalidInputError, SimulationDivergedError
 from scara_pin.model.scara import load_scara
-from scara_pin.study import robustness, robustness_batched, robustness_runs
-from scara_pin.study.robustness_options import Settings
-from scara_pin.study.robustness_runs import PARAMETERS, run_chunk
+from scara_pin.study import robustness
+from scara_pin.study.robustness import batched as robustness_batched
+from scara_pin.study.robustness import runs as robustness_runs
+from scara_pin.study.robustness import study as robustness_study
+from scara_pin.study.robustness.options import Settings
+from scara_pin.study.robustness.runs import PARAMETERS, run_chunk
 
 STUDY = dict(
     runs=4,
@@ -305,14 +308,14 @@ def test_the_warm_ups_compile_kernel_and_implicit_step_on_two_workers():
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
-        futures = robustness._warm_ups(client, with_itsm, run_chunk, nominal)
+        futures = robustness_study._warm_ups(client, with_itsm, run_chunk, nominal)
         assert [f.result() for f in futures] == [None, None]
         where = client.who_has(futures)
         assert len({w for f in futures for w in where[f.key]}) == 2  # one part a worker
-        assert len(robustness._warm_ups(client, without, run_chunk, nominal)) == 1  # no implicit step to compile
-        assert robustness._warm_ups(client, with_itsm, lambda settings, runs: [], nominal) == []  # another runner
+        assert len(robustness_study._warm_ups(client, without, run_chunk, nominal)) == 1  # no implicit step to compile
+        assert robustness_study._warm_ups(client, with_itsm, lambda settings, runs: [], nominal) == []  # another runner
     numpy_engine = Settings(**{**STUDY, "controllers": ("CTC", "ITSM"), "engine": "numpy"})
-    assert robustness._warm_ups(None, numpy_engine, run_chunk, nominal) == []
+    assert robustness_study._warm_ups(None, numpy_engine, run_chunk, nominal) == []
 
 
 def test_a_warm_up_of_another_part_is_refused():

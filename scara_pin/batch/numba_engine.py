@@ -115,7 +115,7 @@ def implicit_address() -> int:
     The first call in a process imports that module, which compiles the step (about 26 s,
     docs/batched.md) unless numba's cache holds it; the kernel's own compilation does not
     need it, so a cold study compiles the two on two workers at once
-    (:func:`scara_pin.study.robustness_batched.warm_up`).
+    (:func:`scara_pin.study.robustness.batched.warm_up`).
     """
     _kernels()  # the cache refreshed before the C function loads from it
     step = require("scara_pin.batch._numba_implicit_c", "fast", purpose="the implicit TSM's compiled step")

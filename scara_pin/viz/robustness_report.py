@@ -23,8 +23,8 @@ from .._optional import require
 from .._outputs import write_file
 from ..exceptions import InvalidInputError
 from ..study import robustness
-from ..study.robustness_options import settings_from_args
-from ..study.robustness_runs import PARAMETERS
+from ..study.robustness.options import settings_from_args
+from ..study.robustness.runs import PARAMETERS
 from .plots import savefig
 
 if TYPE_CHECKING:
@@ -136,7 +136,7 @@ def main_robustness(args: argparse.Namespace) -> int:
     """``scara-pin robustness``: check every option, run (or resume) the study, write the report.
 
     Args:
-        args: the parsed options (:func:`~scara_pin.study.robustness_options.add_arguments`).
+        args: the parsed options (:func:`~scara_pin.study.robustness.options.add_arguments`).
     """
     settings = settings_from_args(args)
     if not isinstance(args.out, str) or not args.out or "\0" in args.out or Path(args.out).is_file():

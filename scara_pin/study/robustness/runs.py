@@ -25,10 +25,10 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from ..exceptions import SimulationDivergedError
-from ..model.scara import load_scara
-from ..sim.actuators import TorqueLimit
-from ..sim.metrics import (
+from ...exceptions import SimulationDivergedError
+from ...model.scara import load_scara
+from ...sim.actuators import TorqueLimit
+from ...sim.metrics import (
     CORNER_WINDOW,
     STATIONARY_WINDOW,
     TRANSIENT_WINDOW,
@@ -39,9 +39,11 @@ from ..sim.metrics import (
     stationary_error,
     transient_error,
 )
-from ..sim.results import SimulationResult
-from .robustness_batched import run_chunk_batched
-from .robustness_draws import (
+from ...sim.results import SimulationResult
+from ..scenarios import Scenario, make_controller, run_scenario, with_changes
+from ..tables import CHATTER_START, RECOVERY_TOLERANCE, SETTLING_TOLERANCE, chattering
+from .batched import run_chunk_batched
+from .draws import (
     CHATTER,
     COLUMNS,
     METRICS,
@@ -57,9 +59,7 @@ from .robustness_draws import (
     noise_seed,
     run_plant,
 )
-from .robustness_options import Settings
-from .scenarios import Scenario, make_controller, run_scenario, with_changes
-from .tables import CHATTER_START, RECOVERY_TOLERANCE, SETTLING_TOLERANCE, chattering
+from .options import Settings
 
 
 def score(scenario: Scenario, result: SimulationResult) -> dict[str, float]:
@@ -89,7 +89,7 @@ def score(scenario: Scenario, result: SimulationResult) -> dict[str, float]:
 def run_chunk(settings: Settings, runs: Sequence[int]) -> list[dict[str, object]]:
     """The rows of runs ``runs`` (module docstring), one per (run, controller).
 
-    On the batched simulator (:mod:`scara_pin.study.robustness_batched`) unless the settings'
+    On the batched simulator (:mod:`scara_pin.study.robustness.batched`) unless the settings'
     ``engine`` is ``"simulate"``: then run by run, each on ``simulate``.
 
     Args:

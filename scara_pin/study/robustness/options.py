@@ -17,7 +17,7 @@ import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 
-from ..exceptions import InvalidInputError
+from ...exceptions import InvalidInputError
 
 #: Controller names on the command line → the scenarios' names (:data:`~scara_pin.study.scenarios.CONTROLLERS`).
 CONTROLLER_NAMES: Mapping[str, str] = {

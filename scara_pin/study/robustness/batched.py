@@ -1,9 +1,9 @@
 """A robustness study's chunk on the batched simulator: the chunk's runs under each law at once.
 
-:func:`run_chunk_batched` gives the rows :func:`~scara_pin.study.robustness_runs.run_chunk`
+:func:`run_chunk_batched` gives the rows :func:`~scara_pin.study.robustness.runs.run_chunk`
 gives with ``engine="simulate"``, from :func:`~scara_pin.batch.simulate.simulate_batch` on the
 settings' engine (``"numba"`` or ``"numpy"``): the same plants (run i's from (seed, i),
-:func:`~scara_pin.study.robustness_runs.run_plant`), the same noise (run i's seed, one
+:func:`~scara_pin.study.robustness.runs.run_plant`), the same noise (run i's seed, one
 generator a plant, :class:`~scara_pin.batch.plants.BatchNoise`), the same saturation,
 the same scenario, and the same metrics, accumulated on the fly instead of read from a stored
 run:
@@ -30,22 +30,22 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..batch import numba_engine
-from ..batch.control import batched_controller
-from ..batch.implicit import BatchedImplicitSliding
-from ..batch.plants import BatchNoise, BatchPlants, BatchResult
-from ..batch.simulate import simulate_batch
-from ..control.references import JointReference, TabulatedReference
-from ..exceptions import InvalidInputError
-from ..model.robot import Robot
-from ..model.scara import load_scara
-from ..sim.actuators import TorqueLimit
-from ..sim.chatter import tick_summary
-from ..sim.metrics import CORNER_WINDOW, STATIONARY_WINDOW, TRANSIENT_WINDOW
-from .robustness_draws import CHATTER, COLUMNS, _within, base_scenario, blank_row, head, run_plant
-from .robustness_options import Settings
-from .scenarios import RhoChoice, initial_state, make_controller, with_changes
-from .tables import CHATTER_START, SETTLING_TOLERANCE
+from ...batch import numba_engine
+from ...batch.control import batched_controller
+from ...batch.implicit import BatchedImplicitSliding
+from ...batch.plants import BatchNoise, BatchPlants, BatchResult
+from ...batch.simulate import simulate_batch
+from ...control.references import JointReference, TabulatedReference
+from ...exceptions import InvalidInputError
+from ...model.robot import Robot
+from ...model.scara import load_scara
+from ...sim.actuators import TorqueLimit
+from ...sim.chatter import tick_summary
+from ...sim.metrics import CORNER_WINDOW, STATIONARY_WINDOW, TRANSIENT_WINDOW
+from ..scenarios import RhoChoice, initial_state, make_controller, with_changes
+from ..tables import CHATTER_START, SETTLING_TOLERANCE
+from .draws import CHATTER, COLUMNS, _within, base_scenario, blank_row, head, run_plant
+from .options import Settings
 
 #: The status of a batched divergence reason (``simulate``'s exception names); any other reason is "diverged".
 STATUS = {"joint beyond its position limit": "JointLimitError"}
@@ -94,7 +94,7 @@ def run_chunk_batched(settings: Settings, runs: Sequence[int]) -> list[dict[str,
         runs: run indices, each in [0, settings.runs).
 
     Returns:
-        Rows as dicts with the keys of :data:`~scara_pin.study.robustness_runs.COLUMNS`.
+        Rows as dicts with the keys of :data:`~scara_pin.study.robustness.runs.COLUMNS`.
 
     Raises:
         InvalidInputError: ``engine`` ``"simulate"`` (not this runner's), or a controller whose

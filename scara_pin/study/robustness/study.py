@@ -1,6 +1,6 @@
 """The robustness study: many plants, payloads and noise seeds, several controllers, on Dask.
 
-:func:`run_study` splits the runs into chunks (:attr:`~scara_pin.study.robustness_options.Settings.chunks`),
+:func:`run_study` splits the runs into chunks (:attr:`~scara_pin.study.robustness.options.Settings.chunks`),
 runs each chunk as one Dask task (Dask costs 0.2–1 ms a task, so a task is many runs) on a
 :class:`distributed.LocalCluster` of ``workers`` processes, one thread each, or on the cluster
 behind ``scheduler``; ``workers=0`` runs the chunks in this process without Dask. A worker
@@ -8,11 +8,11 @@ returns its rows to the client, which writes them as one Parquet file per chunk,
 ``chunks/chunk-<first run>.parquet``, atomically, through the output manifest
 (:mod:`scara_pin._outputs`): the workers need no shared file system.
 
-**Resume.** The manifest keeps the settings (:class:`~scara_pin.study.robustness_options.Settings`)
+**Resume.** The manifest keeps the settings (:class:`~scara_pin.study.robustness.options.Settings`)
 and each finished chunk's SHA-256 and size. A restart with the same ``out`` and the same settings
 keeps the chunk files that are listed and whole, and runs the others; other settings are
 refused, naming the first that differs. The report is written last, then the manifest is
-marked complete. Rows, seeding and schema: :mod:`scara_pin.study.robustness_runs` and
+marked complete. Rows, seeding and schema: :mod:`scara_pin.study.robustness.runs` and
 docs/robustness.md.
 """
 
@@ -28,18 +28,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .. import _json as strict_json
-from .. import _outputs
-from .._optional import require
-from ..batch import numba_engine
-from ..exceptions import InvalidInputError
-from ..model.scara import load_scara
-from ..sim.actuators import TorqueLimit
-from ..sim.results import SimulationResult
-from .robustness_batched import batched_laws, implicit_laws, warm_up
-from .robustness_options import CONTROLLER_NAMES, Settings
-from .robustness_runs import COLUMNS, METRICS, base_scenario, measurement_noise, run_chunk, run_plant
-from .scenarios import make_controller, run_scenario, with_changes
+from ... import _json as strict_json
+from ... import _outputs
+from ..._optional import require
+from ...batch import numba_engine
+from ...exceptions import InvalidInputError
+from ...model.scara import load_scara
+from ...sim.actuators import TorqueLimit
+from ...sim.results import SimulationResult
+from ..scenarios import make_controller, run_scenario, with_changes
+from .batched import batched_laws, implicit_laws, warm_up
+from .options import CONTROLLER_NAMES, Settings
+from .runs import COLUMNS, METRICS, base_scenario, measurement_noise, run_chunk, run_plant
 
 if TYPE_CHECKING:
     import pyarrow as pa
@@ -157,7 +157,7 @@ def _worker_task(runner: Runner, settings: Settings, runs: list[int], after: obj
 
 
 def _warm_task(settings: Settings, part: str) -> None:
-    """:func:`~scara_pin.study.robustness_batched.warm_up` on a Dask worker."""
+    """:func:`~scara_pin.study.robustness.batched.warm_up` on a Dask worker."""
     _one_thread(settings)
     warm_up(settings, part)
 
@@ -275,7 +275,7 @@ def run_study(
             (e.g. ``tqdm``).
         report: called last as ``report(table, out, written=manifest.add)``, returns the files
             it wrote (:func:`scara_pin.viz.robustness_report.write_report`).
-        runner: what runs one chunk (default :func:`~scara_pin.study.robustness_runs.run_chunk`,
+        runner: what runs one chunk (default :func:`~scara_pin.study.robustness.runs.run_chunk`,
             which runs the settings' ``engine``), or another callable with its interface.
         timeout: seconds to wait for ``scheduler`` [s].
 
@@ -379,7 +379,7 @@ def rerun(out: str | os.PathLike[str], run: int, controller: str) -> SimulationR
 
     Returns:
         The run's :class:`~scara_pin.sim.results.SimulationResult`;
-        :func:`~scara_pin.study.robustness_runs.score` of it gives the row's metrics: the same
+        :func:`~scara_pin.study.robustness.runs.score` of it gives the row's metrics: the same
         numbers for ``engine="simulate"``, the same to rounding for the batched engines
         (docs/batched.md: 1e-10 rad on the trajectory).
     """

@@ -1,8 +1,8 @@
 """The draws of a robustness study: run i's plant, payload, friction and noise from (seed, i), and its row's columns.
 
 The seeding (docs/robustness.md) and the row schema of
-:mod:`scara_pin.study.robustness_runs`, shared by both runners: the ``simulate`` one there and
-the batched one (:mod:`scara_pin.study.robustness_batched`).
+:mod:`scara_pin.study.robustness.runs`, shared by both runners: the ``simulate`` one there and
+the batched one (:mod:`scara_pin.study.robustness.batched`).
 """
 
 from __future__ import annotations
@@ -12,16 +12,16 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..exceptions import InvalidInputError, PhysicalConsistencyError
-from ..model.friction import REAL_COULOMB, REAL_VISCOUS, with_friction
-from ..model.parameters import TABLE1
-from ..model.perturbations import Payload, perturb
-from ..model.robot import Robot
-from ..model.scara import scara_base_parameters
-from ..sim.disturbances import MeasurementNoise
-from ..sim.plants import scara_plant
-from .robustness_options import Settings
-from .scenarios import Scenario, paper_scenarios, with_changes
+from ...exceptions import InvalidInputError, PhysicalConsistencyError
+from ...model.friction import REAL_COULOMB, REAL_VISCOUS, with_friction
+from ...model.parameters import TABLE1
+from ...model.perturbations import Payload, perturb
+from ...model.robot import Robot
+from ...model.scara import scara_base_parameters
+from ...sim.disturbances import MeasurementNoise
+from ...sim.plants import scara_plant
+from ..scenarios import Scenario, paper_scenarios, with_changes
+from .options import Settings
 
 #: The base parameters a study perturbs, in the columns' order.
 PARAMETERS = tuple(TABLE1)
