@@ -69,7 +69,7 @@ def test_imports_point_upstream_only(module):
         assert _layer(target) <= here, f"{module}:{line} imports {target}, which is downstream of it"
 
 
-@pytest.mark.parametrize("module", sorted(m for m in MODULES if not m.endswith("cli")))
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if not m.startswith("scara_pin.cli.")))
 def test_no_function_level_import_of_the_package(module):
     hidden = [(t, line) for t, top, line in _imports(module, MODULES[module]) if not top]
     assert hidden == [], f"{module} imports scara_pin modules inside functions: {hidden}"

@@ -130,7 +130,7 @@ def sandbox(tmp_path):
         mp.setattr(real_plant_figure, "write_real_plant_study", lambda out, *, written=None: [])
         mp.setattr(regressor_report, "main_check_regressor", lambda json_output=False: 0)
         mp.setattr(scara_urdf, "packaged_urdf_path", lambda: tmp_path / "packaged" / "scara.urdf")
-        mp.setattr(cli, "_cmd_view", lambda args: 0)
+        mp.setattr(cli.view, "_cmd_view", lambda args: 0)
         mp.setattr(robustness, "run_study", _stub_study)
         yield tmp_path
 

@@ -301,7 +301,7 @@ def test_cli_view_html_writes_a_self_contained_page(tmp_path, capsys):
 
 
 def test_cli_view_converts_degrees_and_rejects_a_wrong_count(scara, capsys):
-    from scara_pin.cli import _configuration_from_cli
+    from scara_pin.cli.view import _configuration_from_cli
 
     np.testing.assert_allclose(
         _configuration_from_cli(scara, [90, -180, 45, 0.05]), [np.pi / 2, -np.pi, np.pi / 4, 0.05]

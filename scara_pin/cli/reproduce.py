@@ -1,0 +1,85 @@
+"""``scara-pin reproduce``: the paper's study, its figures, and (the full run) the sweep over T and the real plant."""
+
+from __future__ import annotations
+
+import argparse
+import functools
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from ._common import path_argument
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .._optional import require
+    from ..exceptions import InvalidInputError
+    from ..study import reproduction
+    from ..viz.paper_figures import write_figures
+    from ..viz.period_figure import write_period_study
+    from ..viz.real_plant_figure import write_real_plant_study
+
+    # Everything that can be checked is checked before the runs, not after them.
+    require("matplotlib.figure", "plots", purpose="scara-pin reproduce (the figures)")
+    progress = None
+    if not args.quiet:
+        tqdm = require("tqdm", "progress", purpose="scara-pin reproduce's progress bar (or pass --quiet)").tqdm
+        progress = functools.partial(tqdm, desc="scenarios", unit="run")
+    scenarios = None
+    if args.scenarios:
+        if args.update_readme:
+            raise InvalidInputError(
+                "--update-readme", args.update_readme, "no --scenarios (the README's table is the full study's)"
+            )
+        try:
+            scenarios = reproduction.select_scenarios(args.scenarios)
+        except InvalidInputError as exc:
+            raise InvalidInputError("--scenarios", exc.value, exc.expected, exc.detail) from None
+    if args.update_readme:
+        try:
+            reproduction.check_readme(args.update_readme)
+        except InvalidInputError as exc:
+            raise InvalidInputError("--update-readme", exc.value, exc.expected, exc.detail) from None
+
+    def figures(records: Sequence, out: Path, *, written: Callable[[Path], object]) -> list[Path]:
+        """The paper's figures, explicit against implicit; for the full study the sweep over T and the real plant."""
+        paths = write_figures(records, out, written=written)
+        if scenarios is None:
+            paths += write_period_study(out, written=written)
+            paths += write_real_plant_study(out, written=written)
+        return paths
+
+    report = reproduction.reproduce(
+        args.out,
+        progress=progress,
+        scenarios=scenarios,
+        figures=figures,
+        settings={"cli": {"out": args.out, "scenarios": args.scenarios, "update_readme": args.update_readme}},
+    )
+    print(report["table"])
+    print(report["controllers_table"])
+    if args.update_readme:
+        changed = reproduction.update_readme(args.update_readme, report["table"], report["controllers_table"])
+        print(f"{args.update_readme}: tables {'updated' if changed else 'already up to date'}")
+    names = "manifest.json, model.json, results.md, results.json, figures"
+    print(f"wrote {len(report['files'])} files to {args.out}/ ({names})")
+    return 0
+
+
+def add_reproduce(sub: argparse._SubParsersAction) -> None:
+    """Add ``scara-pin reproduce`` to the subcommands ``sub``."""
+    p = sub.add_parser("reproduce", help="run the paper's study and write its results")
+    p.add_argument("--out", default="results", type=path_argument, help="output directory [results]")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--update-readme",
+        metavar="README",
+        type=path_argument,
+        help="also rewrite the table in this README (checked before the run)",
+    )
+    p.add_argument(
+        "--scenarios",
+        nargs="+",
+        metavar="NAME",
+        help="run only these scenarios: names or shell patterns, e.g. 'circle/*' 'disturbance/main/CTC' [all]",
+    )
+    p.set_defaults(func=_cmd_reproduce)
