@@ -106,6 +106,68 @@ def test_modules_stay_small(module):
     assert lines <= MAX_LINES, f"{module} has {lines} lines (keep modules under about 400)"
 
 
+#: What viz never calls: it draws results, and the studies and the CLI run them (issue 21, item 4):
+#: the simulators, the scenarios, the studies (robustness, real plant, the sweep over T and its limits).
+RUNNERS = {
+    "simulate",
+    "simulate_batch",
+    "simulate_elastic",
+    "run_scenario",
+    "run_all",
+    "run_study",
+    "rerun",
+    "run_real_plant",
+    "sweep_period",
+    "period_study",
+    "stability_limit",
+}
+#: The modules that define a runner, and the packages that re-export one.
+RUNNER_MODULES = {
+    "scara_pin",
+    "scara_pin.batch",
+    "scara_pin.batch.simulate",
+    "scara_pin.sim",
+    "scara_pin.sim.elastic",
+    "scara_pin.sim.simulator",
+    "scara_pin.study",
+    "scara_pin.study.real_plant",
+    "scara_pin.study.reproduction",
+    "scara_pin.study.robustness",
+    "scara_pin.study.robustness.study",
+    "scara_pin.study.sampled_loop",
+    "scara_pin.study.sampling",
+    "scara_pin.study.scenarios",
+}
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if m.startswith("scara_pin.viz.")))
+def test_viz_draws_results_and_runs_nothing(module):
+    """No viz module calls a runner, imports one, or imports a module holding one as a whole.
+
+    A viz module may import other names of those modules (a study's constants, result types and
+    renderers, e.g. ``EFFECTS`` of study.real_plant); it gets the runs themselves as arguments.
+    """
+    path = MODULES[module]
+    tree = ast.parse(path.read_text())
+    package = module.split(".")[:-1] if path.name != "__init__.py" else module.split(".")
+    problems = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            func = node.func
+            name = func.id if isinstance(func, ast.Name) else getattr(func, "attr", None)
+            if name in RUNNERS:
+                problems.append(f"line {node.lineno} calls {name}")
+        elif isinstance(node, ast.ImportFrom):
+            base = package[: len(package) - node.level + 1] if node.level else []
+            source = ".".join(base + ([node.module] if node.module else []))
+            for alias in node.names:
+                if alias.name in RUNNERS or f"{source}.{alias.name}" in RUNNER_MODULES:
+                    problems.append(f"line {node.lineno} imports {alias.name} from {source}")
+        elif isinstance(node, ast.Import):
+            problems += [f"line {node.lineno} imports {a.name}" for a in node.names if a.name in RUNNER_MODULES]
+    assert problems == [], f"{module} runs what it should be given: {problems}"
+
+
 def test_readme_map_matches_the_tree():
     """The README's package map lists exactly the modules there are, each in its package."""
     text = (PACKAGE.parent / "README.md").read_text()

@@ -48,14 +48,14 @@ def test_reproduce_command_writes_its_outputs(tmp_path, monkeypatch, capsys):
     """`scara-pin reproduce` in-process, on the disturbance's main setup to keep it short (the full run is
     tests/test_reproduction.py's)."""
     from scara_pin._outputs import verify
+    from scara_pin.cli import reproduce as reproduce_command
     from scara_pin.study import reproduction, scenarios
-    from scara_pin.viz import period_figure, real_plant_figure
 
     few = [s for s in scenarios.paper_scenarios() if s.experiment == "disturbance" and s.variant == "main"]
     monkeypatch.setattr(reproduction, "paper_scenarios", lambda: few)
     swept = []  # the sweep over T and the real plant have their own tests; here, that they are called
-    monkeypatch.setattr(period_figure, "write_period_study", lambda out, *, written: swept.append(out) or [])
-    monkeypatch.setattr(real_plant_figure, "write_real_plant_study", lambda out, *, written: swept.append(out) or [])
+    monkeypatch.setattr(reproduce_command, "write_period_study", lambda out, *, written: swept.append(out) or [])
+    monkeypatch.setattr(reproduce_command, "write_real_plant_study", lambda out, *, written: swept.append(out) or [])
     readme = tmp_path / "README.md"
     readme.write_text(f"intro\n{readme_blocks()}rest\n")
     assert main(["reproduce", "--out", str(tmp_path / "out"), "--quiet", "--update-readme", str(readme)]) == 0

@@ -28,7 +28,7 @@ from numerics import readme_blocks
 from scara_pin import cli
 from scara_pin.model import scara_urdf
 from scara_pin.study import regressor_report, reproduction, robustness
-from scara_pin.viz import paper_figures, period_figure, real_plant_figure
+from scara_pin.viz import paper_figures
 
 OPTIONS = {
     "summary": ["--json"],
@@ -126,8 +126,8 @@ def sandbox(tmp_path):
         mp.chdir(tmp_path)
         mp.setattr(reproduction, "run_all", lambda *args, **kwargs: [])
         mp.setattr(paper_figures, "write_figures", lambda records, out, *, written=None: [])
-        mp.setattr(period_figure, "write_period_study", lambda out, *, written=None: [])
-        mp.setattr(real_plant_figure, "write_real_plant_study", lambda out, *, written=None: [])
+        mp.setattr(cli.reproduce, "write_period_study", lambda out, *, written=None: [])
+        mp.setattr(cli.reproduce, "write_real_plant_study", lambda out, *, written=None: [])
         mp.setattr(regressor_report, "main_check_regressor", lambda json_output=False: 0)
         mp.setattr(scara_urdf, "packaged_urdf_path", lambda: tmp_path / "packaged" / "scara.urdf")
         mp.setattr(cli.view, "_cmd_view", lambda args: 0)

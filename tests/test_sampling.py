@@ -177,10 +177,11 @@ def test_period_figure_and_files(scara, tmp_path):
     pytest.importorskip("matplotlib")
     from matplotlib.figure import Figure
 
+    from scara_pin.cli.reproduce import write_period_study
     from scara_pin.viz import period_figure
 
     seen = []
-    paths = period_figure.write_period_study(
+    paths = write_period_study(
         tmp_path, controllers={"CTC": ctc}, nominal=scara, periods=(1e-3, 2e-3), duration=0.6, window=(0.5, 0.6),
         written=seen.append,
     )  # fmt: skip

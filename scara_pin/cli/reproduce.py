@@ -1,4 +1,9 @@
-"""``scara-pin reproduce``: the paper's study, its figures, and (the full run) the sweep over T and the real plant."""
+"""``scara-pin reproduce``: the paper's study, its figures, and (the full run) the sweep over T and the real plant.
+
+The studies run in :mod:`scara_pin.study` and their files are drawn by :mod:`scara_pin.viz`, which
+never runs one: :func:`write_period_study` and :func:`write_real_plant_study` join the two for the
+full run (this package is the only layer above both).
+"""
 
 from __future__ import annotations
 
@@ -6,8 +11,71 @@ import argparse
 import functools
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ._common import path_argument
+
+if TYPE_CHECKING:
+    from ..study.real_plant import RealRun
+
+
+def write_period_study(
+    out: str | Path, *, written: Callable[[Path], object] | None = None, **options: Any
+) -> list[Path]:
+    """Run the period study and write ``period_sweep.png``, ``period_sweep.md``, ``period_sweep.json``.
+
+    The study is :func:`scara_pin.study.sampling.period_study` (by default its quick study,
+    :data:`~scara_pin.study.sampling.QUICK`: the 1.2 s circle, T from 0.25 to 2 ms, the four
+    controllers of :func:`~scara_pin.study.sampling.default_controllers`); the files are
+    :func:`scara_pin.viz.period_figure.write_period_report`'s, each written atomically.
+
+    Args:
+        out: the directory to write into (it exists).
+        written: called with each path as soon as its file is in place (``Manifest.add``).
+        **options: ``controllers``, ``nominal``, ``periods``, ``duration``, ``window`` of
+            :func:`~scara_pin.study.sampling.period_study`.
+
+    Returns:
+        The paths written.
+
+    Raises:
+        MissingDependencyError: matplotlib is not installed (extra ``plots``), before the run.
+        OSError: a file cannot be written.
+    """
+    from .._optional import require
+    from ..study.sampling import period_study
+    from ..viz.period_figure import write_period_report
+
+    require("matplotlib.figure", "plots", purpose="the period study's figure")
+    sweep, limits = period_study(**options)
+    return write_period_report(sweep, limits, out, written=written)
+
+
+def write_real_plant_study(
+    out: str | Path, *, written: Callable[[Path], object] | None = None, runs: Sequence[RealRun] | None = None
+) -> list[Path]:
+    """Run the real-plant study (or take ``runs``) and write its PNG, Markdown and JSON into ``out``.
+
+    Args:
+        out: the directory (it exists).
+        written: called with each path as soon as its file is in place (``Manifest.add``).
+        runs: the runs (default: :func:`~scara_pin.study.real_plant.run_real_plant`, about a
+            minute and a half on 2 cores).
+
+    Returns:
+        The paths written (:func:`scara_pin.viz.real_plant_figure.write_real_plant_report`).
+
+    Raises:
+        MissingDependencyError: matplotlib is not installed (extra ``plots``), before the run.
+        OSError: a file cannot be written.
+    """
+    from .._optional import require
+    from ..study.real_plant import run_real_plant
+    from ..viz.real_plant_figure import write_real_plant_report
+
+    require("matplotlib.figure", "plots", purpose="the real-plant study's figure")
+    runs = list(run_real_plant() if runs is None else runs)
+    return write_real_plant_report(runs, out, written=written)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -15,8 +83,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ..exceptions import InvalidInputError
     from ..study import reproduction
     from ..viz.paper_figures import write_figures
-    from ..viz.period_figure import write_period_study
-    from ..viz.real_plant_figure import write_real_plant_study
 
     # Everything that can be checked is checked before the runs, not after them.
     require("matplotlib.figure", "plots", purpose="scara-pin reproduce (the figures)")

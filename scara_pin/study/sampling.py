@@ -39,13 +39,16 @@ from ..sim import chatter
 from ..sim.metrics import STATIONARY_WINDOW, stationary_error
 from ..sim.simulator import GRID_TOLERANCE
 from .limit_check import TimedController
-from .sampled_loop import ControllerFactory, StabilityLimit
+from .sampled_loop import ControllerFactory, StabilityLimit, stability_limit
 from .scenarios import Scenario, run_scenario, with_changes
 
 #: The periods of the sweep [s]: 0.1 to 2 ms, each dividing 3 s (and 1.5 s) into whole ticks.
 DEFAULT_PERIODS = (1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3, 1.25e-3, 1.5e-3, 2e-3)
 #: Fine points a tick of the record between the ticks.
 FINE_POINTS = 10
+#: The quick study of ``scara-pin reproduce`` (:func:`period_study`'s defaults): the 1.2 s circle,
+#: window 0.5–1.2 s, T from 0.25 ms.
+QUICK = {"periods": DEFAULT_PERIODS[2:], "duration": 1.2, "window": (0.5, 1.2)}
 
 
 def default_controllers(nominal: Robot) -> dict[str, ControllerFactory]:
@@ -283,6 +286,37 @@ def sweep_period(
     )
 
 
+def period_study(
+    *,
+    controllers: Mapping[str, ControllerFactory] | None = None,
+    nominal: Robot | None = None,
+    periods: Sequence[float] = QUICK["periods"],
+    duration: float = QUICK["duration"],
+    window: tuple[float, float] = QUICK["window"],
+) -> tuple[PeriodSweep, dict[str, StabilityLimit]]:
+    """The period study: the sweep over T and each controller's linearised stability limit T*.
+
+    Defaults: :data:`QUICK` (the 1.2 s circle, stationary window 0.5–1.2 s, T from 0.25 to
+    2 ms; its runtime is in docs/sampling.md), the four controllers of
+    :func:`default_controllers`. The full study is ``benchmarks/sweep_period.py``.
+
+    Args:
+        controllers: name → (nominal, T) → controller (e.g. the defaults plus a retuned set).
+        nominal: the nominal SCARA (also the plant); default :func:`load_scara`.
+        periods: the periods [s].
+        duration: the circle's simulated time [s].
+        window: the stationary window (start, stop) [s].
+
+    Returns:
+        (the :class:`PeriodSweep`, name → :class:`~scara_pin.study.sampled_loop.StabilityLimit`).
+    """
+    nominal = nominal or load_scara()
+    controllers = default_controllers(nominal) if controllers is None else dict(controllers)
+    sweep = sweep_period(controllers, periods, nominal=nominal, duration=duration, window=window)
+    limits = {name: stability_limit(f, nominal) for name, f in controllers.items()}
+    return sweep, limits
+
+
 def markdown_table(sweep: PeriodSweep, limits: Mapping[str, StabilityLimit] | None = None) -> str:
     """The sweep as Markdown: per period and controller the errors [m], the sign-change rate, stable.
 
@@ -358,10 +392,12 @@ __all__ = [
     "FINE_POINTS",
     "PeriodRun",
     "PeriodSweep",
+    "QUICK",
     "as_json",
     "check_periods",
     "default_controllers",
     "error_order",
     "markdown_table",
+    "period_study",
     "sweep_period",
 ]

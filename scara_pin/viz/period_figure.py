@@ -1,33 +1,26 @@
 """The sampling-period study seen: error against T (log-log) per controller, stability limits marked.
 
 :func:`plot_period_sweep` draws on a given ``ax`` and returns its artists (like
-:mod:`scara_pin.viz.plots`); :func:`write_period_study` runs the study
-(:func:`scara_pin.study.sampling.sweep_period` and
-:func:`scara_pin.study.sampled_loop.stability_limit`) and writes the PNG, the Markdown table
-and the JSON, each atomically, for ``scara-pin reproduce``.
+:mod:`scara_pin.viz.plots`); :func:`write_period_report` writes a sweep's PNG, Markdown table and
+JSON, each atomically. The study itself is run by :func:`scara_pin.study.sampling.period_study`;
+``scara-pin reproduce`` runs it and writes its files (:func:`scara_pin.cli.reproduce.write_period_study`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .._json import dumps
 from .._optional import require
 from .._outputs import write_file
-from ..model.robot import Robot
-from ..model.scara import load_scara
-from ..study.sampled_loop import ControllerFactory, StabilityLimit, stability_limit
-from ..study.sampling import DEFAULT_PERIODS, PeriodSweep, as_json, default_controllers, markdown_table, sweep_period
+from ..study.sampled_loop import StabilityLimit
+from ..study.sampling import PeriodSweep, as_json, markdown_table
 from .plots import FIGURE_SIZE, _axes, savefig, write_outputs
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
-
-
-#: The quick study of :func:`write_period_study`: the 1.2 s circle, window 0.5–1.2 s, T from 0.25 ms.
-QUICK = {"periods": DEFAULT_PERIODS[2:], "duration": 1.2, "window": (0.5, 1.2)}
 
 
 def plot_period_sweep(
@@ -86,30 +79,23 @@ def plot_period_sweep(
     return out
 
 
-def write_period_study(
+def write_period_report(
+    sweep: PeriodSweep,
+    limits: Mapping[str, StabilityLimit],
     out: str | Path,
     *,
-    controllers: Mapping[str, ControllerFactory] | None = None,
-    nominal: Robot | None = None,
-    periods: Sequence[float] = QUICK["periods"],
-    duration: float = QUICK["duration"],
-    window: tuple[float, float] = QUICK["window"],
     written: Callable[[Path], object] | None = None,
 ) -> list[Path]:
-    """Run the period study and write ``period_sweep.png``, ``period_sweep.md``, ``period_sweep.json``.
+    """Write a period study's ``period_sweep.png``, ``period_sweep.md`` and ``period_sweep.json`` into ``out``.
 
-    Defaults: :data:`QUICK` (the 1.2 s circle, stationary window 0.5–1.2 s, T from 0.25 to
-    2 ms; its runtime is in docs/sampling.md), the four controllers of
-    :func:`~scara_pin.study.sampling.default_controllers`. The full study is
-    ``benchmarks/sweep_period.py``. Each file is written atomically.
+    Each file is written atomically: the figure of :func:`plot_period_sweep` (with the errors at
+    the ticks), the Markdown table (:func:`~scara_pin.study.sampling.markdown_table`) and the
+    JSON (:func:`~scara_pin.study.sampling.as_json`).
 
     Args:
+        sweep: the sweep (:func:`~scara_pin.study.sampling.period_study`).
+        limits: name → :class:`~scara_pin.study.sampled_loop.StabilityLimit`.
         out: the directory to write into (it exists).
-        controllers: name → (nominal, T) → controller (e.g. the defaults plus a retuned set).
-        nominal: the nominal SCARA (also the plant); default :func:`load_scara`.
-        periods: the periods [s].
-        duration: the circle's simulated time [s].
-        window: the stationary window (start, stop) [s].
         written: called with each path as soon as its file is in place (``Manifest.add``).
 
     Returns:
@@ -120,10 +106,6 @@ def write_period_study(
         OSError: a file cannot be written.
     """
     Figure = require("matplotlib.figure", "plots", purpose="the period study's figure").Figure
-    nominal = nominal or load_scara()
-    controllers = default_controllers(nominal) if controllers is None else dict(controllers)
-    sweep = sweep_period(controllers, periods, nominal=nominal, duration=duration, window=window)
-    limits = {name: stability_limit(f, nominal) for name, f in controllers.items()}
     out = Path(out)
     fig = Figure(figsize=FIGURE_SIZE, layout="constrained")
     plot_period_sweep(sweep, limits, fig.add_subplot(), ticks=True)
@@ -135,4 +117,4 @@ def write_period_study(
     return write_outputs(targets, written)
 
 
-__all__ = ["QUICK", "plot_period_sweep", "write_period_study"]
+__all__ = ["plot_period_sweep", "write_period_report"]

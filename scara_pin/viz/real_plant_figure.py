@@ -1,7 +1,9 @@
 """The real-plant study's figure and files (:mod:`scara_pin.study.real_plant`).
 
-``scara-pin reproduce`` (the full run) calls :func:`write_real_plant_study`: it runs the study
-and writes ``real_plant.png``, ``real_plant.md`` and ``real_plant.json``, each atomically.
+:func:`write_real_plant_report` writes the runs' ``real_plant.png``, ``real_plant.md`` and
+``real_plant.json``, each atomically. The study itself is run by
+:func:`~scara_pin.study.real_plant.run_real_plant`; ``scara-pin reproduce`` (the full run) runs it
+and writes its files (:func:`scara_pin.cli.reproduce.write_real_plant_study`).
 """
 
 from __future__ import annotations
@@ -19,7 +21,6 @@ from ..study.real_plant import (
     best_by_effect,
     real_plant_json,
     render_real_plant_table,
-    run_real_plant,
 )
 from .plots import _axes, savefig, write_outputs
 
@@ -100,16 +101,15 @@ def best_markdown(runs: Sequence[RealRun]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_real_plant_study(
-    out: str | Path, *, written: Callable[[Path], object] | None = None, runs: Sequence[RealRun] | None = None
+def write_real_plant_report(
+    runs: Sequence[RealRun], out: str | Path, *, written: Callable[[Path], object] | None = None
 ) -> list[Path]:
-    """Run the real-plant study (or take ``runs``) and write its PNG, Markdown and JSON into ``out``.
+    """Write the real-plant study's PNG, Markdown and JSON of ``runs`` into ``out``.
 
     Args:
+        runs: the runs (:func:`~scara_pin.study.real_plant.run_real_plant`).
         out: the directory (it exists).
         written: called with each path as soon as its file is in place (``Manifest.add``).
-        runs: the runs (default: :func:`~scara_pin.study.real_plant.run_real_plant`, about a
-            minute and a half on 2 cores).
 
     Returns:
         The paths written.
@@ -119,7 +119,7 @@ def write_real_plant_study(
         OSError: a file cannot be written.
     """
     Figure = require("matplotlib.figure", "plots", purpose="the real-plant study's figure").Figure
-    runs = list(run_real_plant() if runs is None else runs)
+    runs = list(runs)
     out = Path(out)
     fig = Figure(figsize=(10, 3.6), layout="constrained")
     for i, setup in enumerate(dict.fromkeys(r.setup for r in runs)):
@@ -138,4 +138,4 @@ def write_real_plant_study(
     return write_outputs(targets, written)
 
 
-__all__ = ["best_markdown", "plot_real_plant", "write_real_plant_study"]
+__all__ = ["best_markdown", "plot_real_plant", "write_real_plant_report"]

@@ -4,14 +4,12 @@
 the ticks, and of its torque's total variation, one curve per controller, log scales) and
 ``report.md`` (per controller: runs, ok, failed, median, 90th percentile and worst error; the
 worst plants with their parameters; every failure with its error). It is the ``report``
-callback of :func:`~scara_pin.study.robustness.run_study`. :func:`main_robustness` is
-``scara-pin robustness``.
+callback of :func:`~scara_pin.study.robustness.run_study`, which ``scara-pin robustness``
+(:mod:`scara_pin.cli.robustness`) passes it.
 """
 
 from __future__ import annotations
 
-import argparse
-import functools
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -21,9 +19,6 @@ import numpy as np
 
 from .._optional import require
 from .._outputs import write_file
-from ..exceptions import InvalidInputError
-from ..study import robustness
-from ..study.robustness.options import settings_from_args
 from ..study.robustness.runs import PARAMETERS
 from .plots import savefig
 
@@ -132,32 +127,4 @@ def write_report(table: pa.Table, out: str | Path, *, written: Callable[[Path], 
     return paths
 
 
-def main_robustness(args: argparse.Namespace) -> int:
-    """``scara-pin robustness``: check every option, run (or resume) the study, write the report.
-
-    Args:
-        args: the parsed options (:func:`~scara_pin.study.robustness.options.add_arguments`).
-    """
-    settings = settings_from_args(args)
-    if not isinstance(args.out, str) or not args.out or "\0" in args.out or Path(args.out).is_file():
-        raise InvalidInputError("--out", args.out, "a directory to write (or to resume)")
-    if args.scheduler is None and not 0 <= args.workers <= robustness.MAX_WORKERS:
-        raise InvalidInputError("--workers", args.workers, f"an integer in [0, {robustness.MAX_WORKERS}]")
-    require("matplotlib.figure", "plots", purpose="scara-pin robustness (the report)")
-    progress = None
-    if not args.quiet:
-        tqdm = require("tqdm", "progress", purpose="scara-pin robustness's progress bar (or pass --quiet)").tqdm
-        progress = functools.partial(tqdm, desc="chunks", unit="chunk")
-    fields: dict[str, Any] = dict(settings.as_dict())
-    fields.update({k: getattr(settings, k) for k in ("payload", "noise", "friction")})
-    result = robustness.run_study(
-        args.out, workers=args.workers, scheduler=args.scheduler, progress=progress, report=write_report, **fields
-    )
-    print(
-        f"{args.out}: {result.rows} rows; {result.computed} chunks run, {result.kept} kept from before; "
-        f"report in {args.out}/report.md and report.png"
-    )
-    return 0
-
-
-__all__ = ["WORST", "error_column", "main_robustness", "plot_cdf", "report_markdown", "write_report"]
+__all__ = ["WORST", "error_column", "plot_cdf", "report_markdown", "write_report"]

@@ -1,4 +1,4 @@
-"""The settings of a robustness study, checked, and the ``scara-pin robustness`` arguments.
+"""The settings of a robustness study, checked, and the parsers of its command-line ranges and names.
 
 A :class:`Settings` is everything that decides a study's rows (docs/robustness.md): the runs,
 the spread of the base parameters, the payload and noise ranges, the controllers, the scenario
@@ -6,12 +6,12 @@ and its duration, the seed, the chunk size and the redraw bound. It is what the 
 directory's manifest keeps, and what a restart must repeat. How the study is executed (the
 number of workers, a scheduler's address, a progress bar) is not part of it.
 
-This module imports nothing heavy, so that the command line can build its parser quickly.
+The ``scara-pin robustness`` options are :mod:`scara_pin.cli.robustness`'s, which builds a
+:class:`Settings` from them.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 import numbers
 from collections.abc import Mapping, Sequence
@@ -209,53 +209,6 @@ def parse_controllers(text: str) -> tuple[str, ...]:
     return tuple(CONTROLLER_NAMES[n] for n in names)
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the ``scara-pin robustness`` options to ``parser`` (checked later, by :func:`settings_from_args`)."""
-    a = parser.add_argument
-    a("--runs", type=int, required=True, help=f"number of plants, at most {MAX_RUNS}")
-    a("--spread", type=float, default=0.35, help="each base parameter uniform within ±spread of nominal [0.35]")
-    a("--payload", default="0:0", metavar="LO:HI", help="payload mass range at the tool [kg] [0:0]")
-    a("--noise", nargs=2, type=float, default=(0.0, 0.0), metavar=("Q", "V"), help="noise std on q, q̇ [0 0]")
-    a("--controllers", default="ctc,tsm,itsm,atsm", help="comma-separated: ctc, tsm, itsm, itsm-tuned, atsm")
-    a("--scenario", default="circle", choices=SCENARIOS, help="the setup [circle]")
-    a("--duration", type=float, help="simulated time [s] [the scenario's]")
-    a("--out", required=True, help="output directory (a restart with the same one resumes)")
-    a("--workers", type=int, default=2, help="local worker processes [2]")
-    a("--scheduler", metavar="ADDR", help="a Dask scheduler's address (tcp://host:8786) instead of local workers")
-    a("--chunk-size", type=int, help="runs per task and per Parquet file [250 batched, 25 with simulate]")
-    a("--seed", type=int, default=0, help="the study's seed [0]")
-    a("--max-redraws", type=int, default=100, help="draws per run before the spread is refused [100]")
-    a("--friction", default="0:0", metavar="LO:HI", help="friction scale range, × the real SCARA's [0:0]")
-    a("--saturate", action="store_true", help="clip the torque to the drives' effort limits")
-    a("--engine", default="numba", choices=ENGINES, help="numba (batched, compiled), numpy (batched), simulate [numba]")
-    a("--quiet", action="store_true", help="no progress bar")
-
-
-def settings_from_args(args: argparse.Namespace) -> Settings:
-    """The :class:`Settings` of parsed ``scara-pin robustness`` arguments; errors name the option."""
-    payload = parse_payload(args.payload)
-    controllers = parse_controllers(args.controllers)
-    try:
-        return Settings(
-            runs=args.runs,
-            spread=args.spread,
-            payload=payload,
-            noise=tuple(args.noise),
-            controllers=controllers,
-            scenario=args.scenario,
-            duration=args.duration,
-            seed=args.seed,
-            chunk_size=args.chunk_size,
-            max_redraws=args.max_redraws,
-            friction=parse_friction(args.friction),
-            saturate=args.saturate,
-            engine=args.engine,
-        )
-    except InvalidInputError as exc:
-        flag = "--" + exc.argument.replace("_", "-")
-        raise InvalidInputError(flag, exc.value, exc.expected, exc.detail) from None
-
-
 __all__ = [
     "CONTROLLER_NAMES",
     "DEFAULT_CHUNK",
@@ -268,9 +221,7 @@ __all__ = [
     "MAX_RUNS",
     "SCENARIOS",
     "Settings",
-    "add_arguments",
     "parse_controllers",
     "parse_friction",
     "parse_payload",
-    "settings_from_args",
 ]
