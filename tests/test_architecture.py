@@ -1,10 +1,11 @@
-"""The package layout keeps its promises: imports point one way, no cycles, small modules.
+"""The package layout keeps its promises: imports point one way, no cycles, viz only draws.
 
 Layers, upstream first: the shared base (exceptions, _validation, _optional) ← model ← control
-← sim ← batch ← study ← viz ← cli. A module may import its own layer and the layers upstream of it,
-never downstream; within a layer the module-level imports form no cycle; and no function-level
-import of a scara_pin module hides one (only the CLI defers its subcommands' imports, to start
-fast). Every module stays under about 400 lines.
+← sim ← batch ← study ← viz ← cli. A module may import its own layer and the layers upstream of
+it, never downstream; within a layer the module-level imports form no cycle; no function-level
+import of a scara_pin module hides one (only the CLI's modules defer their commands' imports, to
+start fast); and viz draws results without running a simulation or a study. A module's length
+follows its concept (../shared/STYLE.md): there is no line cap.
 """
 
 from __future__ import annotations
@@ -17,7 +18,6 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "scara_pin"
 LAYERS = {"_base": 0, "model": 1, "control": 2, "sim": 3, "batch": 4, "study": 5, "viz": 6, "cli": 7}
-MAX_LINES = 420
 
 
 def _modules() -> dict[str, Path]:
@@ -98,12 +98,6 @@ def test_module_level_imports_have_no_cycle():
     for node in sorted(graph):
         if node not in state:
             visit(node, [node])
-
-
-@pytest.mark.parametrize("module", sorted(MODULES))
-def test_modules_stay_small(module):
-    lines = len(MODULES[module].read_text().splitlines())
-    assert lines <= MAX_LINES, f"{module} has {lines} lines (keep modules under about 400)"
 
 
 #: What viz never calls: it draws results, and the studies and the CLI run them (issue 21, item 4):

@@ -13,7 +13,7 @@ from scara_pin.batch.simulate import BatchPlants, simulate_batch
 from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.exceptions import InvalidInputError
-from scara_pin.model.perturbations import Payload
+from scara_pin.model.parameters import Payload
 from scara_pin.model.scara import load_real_scara
 from scara_pin.model.scara_regressor import regressor, theta
 from scara_pin.sim import metrics, random_plants, scara_plant, simulate

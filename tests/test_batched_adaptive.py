@@ -16,7 +16,7 @@ from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.controller import ReferencePoint
 from scara_pin.control.terminal_sliding import PAPER_R
 from scara_pin.exceptions import InvalidInputError
-from scara_pin.model.perturbations import Payload
+from scara_pin.model.parameters import Payload
 from scara_pin.model.scara import load_real_scara
 from scara_pin.model.scara_regressor import regressor, theta
 from scara_pin.sim import metrics, random_plants, scara_plant, simulate

@@ -16,7 +16,7 @@ from scara_pin.batch.implicit import BatchedImplicitSliding
 from scara_pin.batch.simulate import BatchPlants, simulate_batch
 from scara_pin.control.implicit_sliding import ImplicitTerminalSlidingController
 from scara_pin.exceptions import ImplicitSolverError, InvalidInputError
-from scara_pin.model.perturbations import Payload
+from scara_pin.model.parameters import Payload
 from scara_pin.model.scara import load_real_scara
 from scara_pin.model.scara_regressor import regressor, theta
 from scara_pin.sim import metrics, random_plants, scara_plant, simulate

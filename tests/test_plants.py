@@ -8,8 +8,7 @@ from numerics import random_state, rng
 
 import scara_pin as sp
 from scara_pin.exceptions import NotAScaraError, PhysicalConsistencyError
-from scara_pin.model.parameters import TABLE1, fit_free_choices
-from scara_pin.model.perturbations import Payload, perturb
+from scara_pin.model.parameters import TABLE1, Payload, fit_free_choices, perturb
 from scara_pin.model.scara import load_scara_from_xml, scara_base_parameters
 from scara_pin.model.scara_urdf import scara_urdf_xml
 from scara_pin.sim.plants import MAX_PLANTS, MAX_TRIES, perturbed_plant, random_plants, scara_plant

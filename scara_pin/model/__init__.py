@@ -14,8 +14,7 @@ from .dynamics import (
     potential_energy,
 )
 from .kinematics import ELBOW_SINGULARITY_THRESHOLD, forward_kinematics, task_jacobian, task_jacobian_derivative
-from .parameters import BASE_PARAMETER_NAMES, NOMINAL_BASE, TABLE1
-from .perturbations import Payload, perturb
+from .parameters import BASE_PARAMETER_NAMES, NOMINAL_BASE, TABLE1, Payload, perturb
 from .reduction import BaseParameters, base_parameters, base_regressor_function, identify
 from .regressor import slotine_li_regressor, standard_parameter_names, standard_parameters, torque_regressor
 from .robot import Robot, load_example_robot, load_urdf

@@ -1,4 +1,4 @@
-"""The SCARA's inertial parameters: the paper's Table 1, the free choices, and the grouping.
+"""The SCARA's inertial parameters: the paper's Table 1, the free choices, the grouping, the perturbations.
 
 Khalil–Dombre grouping for this robot
 -------------------------------------
@@ -47,12 +47,19 @@ ZZ3R ≥ (MX3R² + MY3R²) / m34 (Cauchy–Schwarz over links 3 and 4), so m34 �
 ZZ2 = ZZ2R − d3² m34 > 0, so m34 < 0.7 kg. We take M3 = 0.55 kg, M4 = 0.10 kg, M2 = 1.0 kg,
 M1 = 12.0 kg, link 4's first moments zero (the slide is on the axis) and put the rest of each
 group into the free parameters; see :data:`~scara_pin.model.parameters.FREE_CHOICES` and :func:`scara_link_inertias`.
+
+What makes a plant differ
+-------------------------
+:func:`perturb` scales base parameters by relative fractions (the paper's ±35 % experiment);
+:class:`Payload` is a sphere carried by the tool. :mod:`scara_pin.sim.plants` builds rigid-body
+plants from both (and refuses parameter sets no rigid body realises).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -372,3 +379,52 @@ def fit_free_choices(base: Mapping[str, float], free: FreeChoices = FREE_CHOICES
     if c1 > 0 and m1 * c1 * c1 >= zz1:
         m1 = 0.5 * zz1 / (c1 * c1)
     return dataclasses.replace(free, m1=m1, m2=m2, m3=m3)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Payload:
+    """A solid sphere carried by the tool.
+
+    Attributes:
+        mass: [kg], > 0.
+        offset: centre of the sphere in the tool frame, (3,) [m].
+        radius: [m], ≥ 0 (0: a point mass).
+    """
+
+    mass: float
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius: float = 0.02
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.mass) and self.mass > 0):
+            raise InvalidInputError("mass", self.mass, "a payload mass > 0 kg")
+        if not (math.isfinite(self.radius) and self.radius >= 0):
+            raise InvalidInputError("radius", self.radius, "a radius ≥ 0 m")
+        if len(self.offset) != 3 or not all(math.isfinite(x) for x in self.offset):
+            raise InvalidInputError("offset", self.offset, "three finite coordinates [m]")
+
+
+def perturb(base: Mapping[str, float], fractions: Mapping[str, float]) -> dict[str, float]:
+    """Base parameters with some scaled: value · (1 + fraction) (e.g. {"ZZ1R": 0.35}).
+
+    Args:
+        base: base parameters by name [SI units of each].
+        fractions: relative changes by name, each a real number in (−1, 1e6] (a parameter a
+            million times its nominal value is no plausible plant, and squares of larger ones
+            overflow the realisability check).
+
+    Raises:
+        InvalidInputError: a name not in ``base``, or a fraction not real or out of range.
+    """
+    out = dict(base)
+    for key, frac in fractions.items():
+        if key not in out:
+            raise InvalidInputError("fractions", key, f"one of {list(out)}")
+        if (
+            isinstance(frac, bool)
+            or not isinstance(frac, numbers.Real)
+            or not (math.isfinite(frac) and -1 < frac <= 1e6)
+        ):
+            raise InvalidInputError(f"fractions[{key!r}]", frac, "a real fraction in (−1, 1e6]")
+        out[key] = out[key] * (1.0 + frac)
+    return out

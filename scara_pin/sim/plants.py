@@ -17,8 +17,7 @@ import pinocchio as pin
 
 from .._validation import real_scalar
 from ..exceptions import InvalidInputError, PhysicalConsistencyError
-from ..model.parameters import NOMINAL_BASE, TABLE1, fit_free_choices, scara_link_inertias
-from ..model.perturbations import Payload, perturb
+from ..model.parameters import NOMINAL_BASE, TABLE1, Payload, fit_free_choices, perturb, scara_link_inertias
 from ..model.robot import Robot
 from ..model.scara import scara_base_parameters, scara_geometry
 
@@ -40,7 +39,7 @@ def scara_plant(
     Args:
         nominal: the nominal SCARA (its geometry, limits and tool frame are kept).
         base: base parameters by name; missing names keep their nominal values.
-        payload: a :class:`~scara_pin.model.perturbations.Payload` rigidly attached to the tool frame.
+        payload: a :class:`~scara_pin.model.parameters.Payload` rigidly attached to the tool frame.
         name: the plant's name.
 
     Returns:

@@ -4,7 +4,7 @@
 gives with ``engine="simulate"``, from :func:`~scara_pin.batch.simulate.simulate_batch` on the
 settings' engine (``"numba"`` or ``"numpy"``): the same plants (run i's from (seed, i),
 :func:`~scara_pin.study.robustness.runs.run_plant`), the same noise (run i's seed, one
-generator a plant, :class:`~scara_pin.batch.plants.BatchNoise`), the same saturation,
+generator a plant, :class:`~scara_pin.batch.simulate.BatchNoise`), the same saturation,
 the same scenario, and the same metrics, accumulated on the fly instead of read from a stored
 run:
 
@@ -33,8 +33,7 @@ import numpy as np
 from ...batch import numba_engine
 from ...batch.control import batched_controller
 from ...batch.implicit import BatchedImplicitSliding
-from ...batch.plants import BatchNoise, BatchPlants, BatchResult
-from ...batch.simulate import simulate_batch
+from ...batch.simulate import BatchNoise, BatchPlants, BatchResult, simulate_batch
 from ...control.references import JointReference, TabulatedReference
 from ...exceptions import InvalidInputError
 from ...model.robot import Robot

@@ -14,8 +14,7 @@ import numpy as np
 
 from ...exceptions import InvalidInputError, PhysicalConsistencyError
 from ...model.friction import REAL_COULOMB, REAL_VISCOUS, with_friction
-from ...model.parameters import TABLE1
-from ...model.perturbations import Payload, perturb
+from ...model.parameters import TABLE1, Payload, perturb
 from ...model.robot import Robot
 from ...model.scara import scara_base_parameters
 from ...sim.disturbances import MeasurementNoise
