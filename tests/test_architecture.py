@@ -1,10 +1,11 @@
-"""The package layout keeps its promises: imports point one way, no cycles, small modules.
+"""The package layout keeps its promises: imports point one way, no cycles, viz only draws.
 
 Layers, upstream first: the shared base (exceptions, _validation, _optional) ← model ← control
-← sim ← study ← viz ← cli. A module may import its own layer and the layers upstream of it,
-never downstream; within a layer the module-level imports form no cycle; and no function-level
-import of a scara_pin module hides one (only the CLI defers its subcommands' imports, to start
-fast). Every module stays under about 400 lines.
+← sim ← batch ← study ← viz ← cli. A module may import its own layer and the layers upstream of
+it, never downstream; within a layer the module-level imports form no cycle; no function-level
+import of a scara_pin module hides one (only the CLI's modules defer their commands' imports, to
+start fast); and viz draws results without running a simulation or a study. A module's length
+follows its concept (../shared/STYLE.md): there is no line cap.
 """
 
 from __future__ import annotations
@@ -16,8 +17,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "scara_pin"
-LAYERS = {"_base": 0, "model": 1, "control": 2, "sim": 3, "study": 4, "viz": 5, "cli": 6}
-MAX_LINES = 420
+LAYERS = {"_base": 0, "model": 1, "control": 2, "sim": 3, "batch": 4, "study": 5, "viz": 6, "cli": 7}
 
 
 def _modules() -> dict[str, Path]:
@@ -69,7 +69,7 @@ def test_imports_point_upstream_only(module):
         assert _layer(target) <= here, f"{module}:{line} imports {target}, which is downstream of it"
 
 
-@pytest.mark.parametrize("module", sorted(m for m in MODULES if not m.endswith("cli")))
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if not m.startswith("scara_pin.cli.")))
 def test_no_function_level_import_of_the_package(module):
     hidden = [(t, line) for t, top, line in _imports(module, MODULES[module]) if not top]
     assert hidden == [], f"{module} imports scara_pin modules inside functions: {hidden}"
@@ -100,10 +100,66 @@ def test_module_level_imports_have_no_cycle():
             visit(node, [node])
 
 
-@pytest.mark.parametrize("module", sorted(MODULES))
-def test_modules_stay_small(module):
-    lines = len(MODULES[module].read_text().splitlines())
-    assert lines <= MAX_LINES, f"{module} has {lines} lines (keep modules under about 400)"
+#: What viz never calls: it draws results, and the studies and the CLI run them (issue 21, item 4):
+#: the simulators, the scenarios, the studies (robustness, real plant, the sweep over T and its limits).
+RUNNERS = {
+    "simulate",
+    "simulate_batch",
+    "simulate_elastic",
+    "run_scenario",
+    "run_all",
+    "run_study",
+    "rerun",
+    "run_real_plant",
+    "sweep_period",
+    "period_study",
+    "stability_limit",
+}
+#: The modules that define a runner, and the packages that re-export one.
+RUNNER_MODULES = {
+    "scara_pin",
+    "scara_pin.batch",
+    "scara_pin.batch.simulate",
+    "scara_pin.sim",
+    "scara_pin.sim.elastic",
+    "scara_pin.sim.simulator",
+    "scara_pin.study",
+    "scara_pin.study.real_plant",
+    "scara_pin.study.reproduction",
+    "scara_pin.study.robustness",
+    "scara_pin.study.robustness.study",
+    "scara_pin.study.sampled_loop",
+    "scara_pin.study.sampling",
+    "scara_pin.study.scenarios",
+}
+
+
+@pytest.mark.parametrize("module", sorted(m for m in MODULES if m.startswith("scara_pin.viz.")))
+def test_viz_draws_results_and_runs_nothing(module):
+    """No viz module calls a runner, imports one, or imports a module holding one as a whole.
+
+    A viz module may import other names of those modules (a study's constants, result types and
+    renderers, e.g. ``EFFECTS`` of study.real_plant); it gets the runs themselves as arguments.
+    """
+    path = MODULES[module]
+    tree = ast.parse(path.read_text())
+    package = module.split(".")[:-1] if path.name != "__init__.py" else module.split(".")
+    problems = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            func = node.func
+            name = func.id if isinstance(func, ast.Name) else getattr(func, "attr", None)
+            if name in RUNNERS:
+                problems.append(f"line {node.lineno} calls {name}")
+        elif isinstance(node, ast.ImportFrom):
+            base = package[: len(package) - node.level + 1] if node.level else []
+            source = ".".join(base + ([node.module] if node.module else []))
+            for alias in node.names:
+                if alias.name in RUNNERS or f"{source}.{alias.name}" in RUNNER_MODULES:
+                    problems.append(f"line {node.lineno} imports {alias.name} from {source}")
+        elif isinstance(node, ast.Import):
+            problems += [f"line {node.lineno} imports {a.name}" for a in node.names if a.name in RUNNER_MODULES]
+    assert problems == [], f"{module} runs what it should be given: {problems}"
 
 
 def test_readme_map_matches_the_tree():
@@ -111,20 +167,16 @@ def test_readme_map_matches_the_tree():
     text = (PACKAGE.parent / "README.md").read_text()
     block = text.split("<!-- package-map:start", 1)[1].split("<!-- package-map:end -->", 1)[0]
     block = block.split("```", 2)[1]
-    listed, packages = set(), []  # the open packages, as (indent, name), outermost first
+    listed, packages = set(), {}  # indent → the package opened at that indent (subpackages nest)
     for line in block.splitlines():
         stripped = line.strip()
         indent = len(line) - len(stripped)
         name = stripped.split(" ", 1)[0]
-        if not name.endswith(("/", ".py")) or indent < 2:
-            continue
-        while packages and packages[-1][0] >= indent:
-            packages.pop()
-        path = "/".join([p for _, p in packages] + [name.rstrip("/")])
-        if name.endswith("/"):
-            packages.append((indent, name[:-1]))
-        else:
-            listed.add(path)
+        if name.endswith("/") and indent >= 2:
+            packages = {i: p for i, p in packages.items() if i < indent}
+            packages[indent] = name[:-1]
+        elif name.endswith(".py"):
+            listed.add("/".join([p for i, p in sorted(packages.items()) if i < indent] + [name]))
     actual = {
         str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if p.name != "__init__.py" or p.parent == PACKAGE
     }

@@ -12,6 +12,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from scara_pin.batch.control import batched_controller
 from scara_pin.control import registry
 from scara_pin.control.controller import ReferencePoint, memoryless
 from scara_pin.control.gains import ITSM_TUNED
@@ -20,10 +21,9 @@ from scara_pin.control.terminal_sliding import TerminalSlidingController
 from scara_pin.exceptions import InvalidInputError
 from scara_pin.model import scara_regressor as sr
 from scara_pin.sim import simulate
-from scara_pin.sim.batched_control import batched_controller
 from scara_pin.sim.metrics import stationary_error
 from scara_pin.study import sampled_loop as sl
-from scara_pin.study.robustness_options import parse_controllers
+from scara_pin.study.robustness.options import parse_controllers
 from scara_pin.study.scenarios import CONTROLLERS, Scenario, make_controller, run_scenario
 
 

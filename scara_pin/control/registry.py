@@ -28,7 +28,7 @@ registers in :mod:`scara_pin.study.scenarios`, so it is in the catalogue once
 
 Which executor runs which law: ``simulate`` runs every registered law (any object with the
 :class:`~scara_pin.control.controller.Controller` protocol); the batch engines run a law
-whose :attr:`Law.batch` names one of their forms (:mod:`scara_pin.sim.batched_control`), and
+whose :attr:`Law.batch` names one of their forms (:mod:`scara_pin.batch.control`), and
 refuse the others naming the engine ``"simulate"``.
 
 The registry is per process: a study's worker processes receive the entries of the laws they
@@ -64,7 +64,7 @@ class Law:
         controller_type: the class of the law's controllers; the registry matches a
             controller's exact type (a subclass is another law until it is registered).
         batch: the batch engines' form of the law, a key of
-            :data:`scara_pin.sim.batched_control.BATCH_FORMS` (``"ctc"``, ``"tsm"``,
+            :data:`scara_pin.batch.control.BATCH_FORMS` (``"ctc"``, ``"tsm"``,
             ``"itsm"``, ``"atsm"``), or None: the law runs in ``simulate`` only.
         linearise: :data:`Linearisation`, or None: the law declares no linearisation (the
             sampled-loop analyses then say so).

@@ -11,7 +11,7 @@ compiled twice by numba:
   (``inline="always"``: calling instead of inlining cost ×0.65–0.86, docs/batched.md), under
   the kernel's own options (the kernel's ``fastmath={"contract"}`` then applies: a·b + c may
   be one FMA there). Not cached by itself: the kernel's cache holds it, and is refreshed when
-  a law module changes (:func:`scara_pin.sim.batched_numba.sources_digest`).
+  a law module changes (:func:`scara_pin.batch.numba_engine.sources_digest`).
 
 So the two executors run the same formulas in the same order and may differ only by the
 kernel's FMA roundings, as they did before the laws were shared.

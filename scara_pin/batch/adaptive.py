@@ -9,10 +9,10 @@ plant b has its own estimate θ̂_b, the column b of an (11, B) array that :meth
 
 (T the controller's period, Γ diagonal, the clip element-wise; the module docstring of
 :mod:`scara_pin.control.adaptive_sliding` derives the law and its box). The TSM part (s, q̇r, q̈r,
-Y, the reaching and robust terms) is :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`'s
+Y, the reaching and robust terms) is :class:`~scara_pin.batch.control.BatchedTerminalSliding`'s
 one implementation, called with θ̂ in place of θ0; this module adds the update. The law is
 composed with that object rather than derived from its class because
-:func:`~scara_pin.sim.batched_control.batched_controller`, which builds both, lives in that module
+:func:`~scara_pin.batch.control.batched_controller`, which builds both, lives in that module
 (a subclass here would make the two modules import each other).
 
 The compiled engine runs the same law (:mod:`scara_pin.control.laws.atsm`, ``law == 3`` in
@@ -34,7 +34,7 @@ class BatchedAdaptiveSliding:
         controller: the single-run ATSM whose gains, Γ, box, period and θ0 are used (its
             ``record`` is not: the batched law keeps the current θ̂ only).
         sliding: the batched TSM of the same controller (a
-            :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`), whose arithmetic
+            :class:`~scara_pin.batch.control.BatchedTerminalSliding`), whose arithmetic
             computes τ and Y.
 
     Attributes:
@@ -44,7 +44,7 @@ class BatchedAdaptiveSliding:
         ``sliding``: the TSM part.
     """
 
-    #: The compiled kernel's number for this law (:mod:`scara_pin.sim.batched_numba`).
+    #: The compiled kernel's number for this law (:mod:`scara_pin.batch.numba_engine`).
     KERNEL_LAW = 3
 
     def compiled(self) -> bool:
