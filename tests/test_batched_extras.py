@@ -159,6 +159,7 @@ def test_bad_noise_is_named(args, argument) -> None:
 def test_a_kernel_cache_compiled_from_other_sources_is_flushed(tmp_path) -> None:
     pytest.importorskip("numba")
     from scara_pin.batch import numba_engine
+    from scara_pin.control.laws import _jit as laws_jit
 
     class Cache:
         _cache_path = str(tmp_path)
@@ -177,7 +178,25 @@ def test_a_kernel_cache_compiled_from_other_sources_is_flushed(tmp_path) -> None
         [numba_engine._STAMP, "other.f-1.py311.nbi", "_numba_kernels.run-223.py311.1.nbc"]
     )
     assert stamp.read_text().strip() == numba_engine.sources_digest()
-    numba_engine._refreshed.discard(str(tmp_path))
+    laws_jit._refreshed.discard((str(tmp_path), numba_engine._STAMP))
     (tmp_path / engine[0]).write_text("")
     numba_engine.refresh_cache(Dispatcher)  # the same sources: the cache is kept
     assert (tmp_path / engine[0]).is_file()
+
+
+def test_the_kernels_digest_follows_the_law_modules(monkeypatch, tmp_path) -> None:
+    """The kernel inlines control.laws: editing a law file must flush the kernel's cache too."""
+    from scara_pin.batch import numba_engine
+    from scara_pin.control.laws import _jit as laws_jit
+
+    base = numba_engine.sources_digest()
+    copies = []
+    for path in laws_jit.sources():
+        copy = tmp_path / path.name
+        copy.write_bytes(path.read_bytes())
+        copies.append(copy)
+    assert {p.name for p in copies} >= {"tsm.py", "ctc.py", "atsm.py", "implicit.py", "_newton.py"}
+    monkeypatch.setattr(laws_jit, "sources", lambda: copies)
+    assert numba_engine.sources_digest() == base
+    copies[-1].write_text(copies[-1].read_text() + "\n# an edit\n")
+    assert numba_engine.sources_digest() != base

@@ -15,6 +15,7 @@ from scara_pin.batch.control import batched_controller
 from scara_pin.batch.implicit import BatchedImplicitSliding
 from scara_pin.batch.simulate import BatchPlants, simulate_batch
 from scara_pin.control.implicit_sliding import ImplicitTerminalSlidingController
+from scara_pin.control.laws import implicit
 from scara_pin.exceptions import ImplicitSolverError, InvalidInputError
 from scara_pin.model.parameters import Payload
 from scara_pin.model.scara import load_real_scara
@@ -137,6 +138,7 @@ def _states(seed: int, b: int) -> tuple[np.ndarray, ...]:
 def _single(ctrl, q, v, qd, vd, ad, i) -> np.ndarray:
     point = type("R", (), {})()
     point.q, point.v, point.a = qd[:, i].copy(), vd[:, i].copy(), ad[:, i].copy()
+    ctrl.reset()  # a fresh step (no warm start from the last call's σ), as each plant's first tick
     return ctrl.compute(0.0, q[:, i].copy(), v[:, i].copy(), point)
 
 
@@ -144,9 +146,6 @@ def test_single_ticks_equal_the_controller_numpy_and_numba(scara) -> None:
     """τ = Y θ0 + M̂ (σ − s)/T from identical states: σ to the solver's tolerance, then × M̂/T."""
     b = 24
     q, v, qd, vd, ad = _states(8, b)
-    kernels = None
-    if importlib.util.find_spec("numba") is not None:
-        from scara_pin.batch import _numba_implicit as kernels  # the compiled step, called from Python
     for ctrl in _variants(scara):
         law = batched_controller(ctrl)
         assert isinstance(law, BatchedImplicitSliding)
@@ -163,13 +162,14 @@ def test_single_ticks_equal_the_controller_numpy_and_numba(scara) -> None:
             scale = max(1.0, np.abs(ref).max())
             np.testing.assert_allclose(tau[:, i], ref, rtol=0, atol=1e-9 * scale)
             np.testing.assert_allclose(law.predicted[:, i], ctrl.predicted, rtol=0, atol=1e-12)
-            if kernels is not None:
-                out = y0[:, i].copy()
-                entries = tuple(float(np.broadcast_to(e, (b,))[i]) for e in mm)
-                ok = kernels.implicit_torque(entries, s[:, i].copy(), y[:, :, i].copy(), params, out,
-                                             kernels.workspace_nb())  # fmt: skip
-                assert ok
-                np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9 * scale)
+            # the compiled step as the kernel's C function calls it: M̂ from its entries, the kernel's parameters
+            out = y0[:, i].copy()
+            e = [float(np.broadcast_to(x, (b,))[i]) for x in mm]
+            m4 = np.array([[e[0], e[1], e[2], 0], [e[1], e[3], e[4], 0], [e[2], e[4], e[5], 0], [0, 0, 0, e[6]]])
+            ok, *_ = implicit.implicit_torque(m4, s[:, i].copy(), y[:, :, i].copy(), params[1:], out,
+                                              implicit.workspace(4, 11), 4, 11)  # fmt: skip
+            assert ok
+            np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9 * scale)
 
 
 def test_a_step_that_does_not_converge_is_that_plants_divergence(scara, circle) -> None:

@@ -10,8 +10,9 @@ nb = pytest.importorskip("numba")
 from numba import types  # noqa: E402
 from numba.core.errors import TypingError  # noqa: E402
 
+from scara_pin.batch import _numba_implicit_c  # noqa: E402
 from scara_pin.batch._numba_ccall import call_c  # noqa: E402
-from scara_pin.batch._numba_implicit import WORKSPACE_SHAPES, workspace_nb  # noqa: E402
+from scara_pin.control.laws.implicit import workspace, workspace_shapes  # noqa: E402
 
 _P = types.CPointer(types.float64)
 
@@ -52,6 +53,9 @@ def test_call_c_refuses_a_strided_array_and_other_types() -> None:
 
 
 def test_the_c_functions_workspace_has_the_kernels_shapes() -> None:
-    work = workspace_nb()
-    assert tuple(w.shape for w in work) == WORKSPACE_SHAPES
+    work = workspace(4, 11)  # what the kernel allocates a plant
+    assert tuple(w.shape for w in work) == workspace_shapes(4, 11)
+    c_side = (_numba_implicit_c._S0, _numba_implicit_c._S1, _numba_implicit_c._S2, _numba_implicit_c._S3)
+    assert c_side + (_numba_implicit_c._S4,) == workspace_shapes(4, 11)  # what the C function rebuilds
+    assert tuple(w.shape for w in workspace(6, 20)) == ((24, 6), (14, 6, 6), (20,), (2, 6, 20), (12,))
     assert [w.dtype for w in work] == [np.float64] * 4 + [np.int64]

@@ -16,10 +16,10 @@ import numba as nb
 import numpy as np
 
 from ..control.laws import atsm, ctc, tsm
+from ..control.laws.implicit import workspace as implicit_workspace
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
 from ._numba_ccall import call_c
-from ._numba_implicit import workspace_nb
 from ._numba_options import JIT
 
 d2, d3, g, inv_vs = D2, D3, GRAVITY, 1.0 / VELOCITY_SCALE
@@ -244,7 +244,7 @@ def run(
         nx, nf = np.empty((substeps + 1, 8)), np.empty((substeps + 1, 8))
         cont, tick, jmax = np.full(nw, -np.inf), np.full(nw, -np.inf), np.zeros(4)
         code, when, joint = 0, math.nan, -1
-        w0, w1, w2, w3, w4 = workspace_nb()  # the plant's own (its last σ in w0[20])
+        w0, w1, w2, w3, w4 = implicit_workspace(4, 11)  # the plant's own (its last σ in w0[20])
         for k in range(n):
             t = dt * k
             for j in range(4):

@@ -1,4 +1,4 @@
-"""The compile options every function of the compiled engine shares (``_numba_*``; no numba import here).
+"""The compile options every function of the compiled engine shares: the laws' (:mod:`scara_pin.control.laws._jit`).
 
 * ``cache``: machine code kept on disk beside the sources (``__pycache__``, or
   ``NUMBA_CACHE_DIR``), checked against them by :func:`scara_pin.batch.numba_engine.refresh_cache`.
@@ -11,5 +11,8 @@
   step's functions, compiled apart, now are too.
 """
 
-FAST = {"contract"}
-JIT = {"cache": True, "fastmath": FAST, "error_model": "numpy"}
+from ..control.laws._jit import FAST, STEP
+
+JIT = STEP  # one set of options for the engine and the laws' compiled-apart steps
+
+__all__ = ["FAST", "JIT"]

@@ -19,7 +19,7 @@ once per plant and tick: the step branches plant by plant (σ = 0 in closed form
 set, a reduced problem on the null set of Yᵀ, damped Newton with a line search whose length
 differs per plant, the λ-root fallback), so a vectorised Newton would be a second copy of that
 logic with masks at every branch, to be kept in step with the first; here the math has one
-source and the numba engine (:mod:`scara_pin.batch._numba_implicit`) is the fast path. The cost:
+source and the numba engine (:mod:`scara_pin.control.laws.implicit`, compiled) is the fast path. The cost:
 about 10⁴ plant-ticks/s (docs/batched.md).
 
 A plant whose step does not converge (:class:`~scara_pin.exceptions.ImplicitSolverError`) gets
@@ -33,6 +33,7 @@ import numpy as np
 
 from ..control.implicit_sliding import ImplicitTerminalSlidingController
 from ..control.implicit_step import solve_unchecked
+from ..control.laws import implicit
 from ..exceptions import ImplicitSolverError, InvalidInputError
 from ..model.scara_regressor import regressor
 from .dynamics import batch_regressor, mass_matrix
@@ -65,7 +66,7 @@ class BatchedImplicitSliding:
     KERNEL_LAW = 2
 
     def compiled(self) -> bool:
-        """Whether the compiled kernel runs this law: every variant (``_numba_implicit``)."""
+        """Whether the compiled kernel runs this law: every variant (:mod:`scara_pin.control.laws.implicit`)."""
         return True
 
     def __init__(self, controller: ImplicitTerminalSlidingController, surface: object) -> None:
@@ -82,7 +83,12 @@ class BatchedImplicitSliding:
         self._kl = c.k_linear if np.any(c.k_linear) else None
         self.rho, self.dt = c.rho, c.dt
         self.tolerance, self.max_iterations = c.tolerance, c.max_iterations
-        self.columns = None if c._columns is None else list(c._columns)
+        every = c.robust_columns is None or len(c.robust_columns) == self.theta0.shape[0]
+        self.columns = None if every else list(c.robust_columns)
+        self.mask = np.ones((11, 1))
+        if self.columns is not None:
+            self.mask[:] = 0.0
+            self.mask[self.columns] = 1.0
         self.sliding_variable = self.predicted = None
         self.iterations = self.unconverged = None
 
@@ -92,6 +98,7 @@ class BatchedImplicitSliding:
         self.predicted = np.zeros((4, batch))
         self.iterations = np.zeros(batch, dtype=np.int64)
         self.unconverged = np.zeros(batch, dtype=bool)
+        self._work = [implicit.workspace(4, 11) for _ in range(batch)]  # each plant's, its last σ
 
     def references(
         self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray
@@ -122,15 +129,15 @@ class BatchedImplicitSliding:
         robust = self.rho > 0
         for i in range(b):
             yi = None
-            if robust:
-                yi = y[:, :, i] if self.columns is None else y[:, self.columns, i]
+            if robust:  # Y_c: the robust columns kept, the others zero (as the kernel's)
+                yi = y[:, :, i] if self.columns is None else y[:, :, i] * self.mask[:, 0]
             if not np.all(np.isfinite(s[:, i])) or (robust and not np.all(np.isfinite(yi))):
                 sigma[:, i] = np.nan  # a non-finite measurement: the simulator reports the torque
                 continue
             try:
                 step = solve_unchecked(
                     mass[:, :, i], s[:, i], self.dt, self.k_diag, self.r, self._kl, yi, self.rho,
-                    self.tolerance, self.max_iterations,
+                    self.tolerance, self.max_iterations, self._work[i],
                 )  # fmt: skip
             except ImplicitSolverError as err:
                 sigma[:, i] = np.nan

@@ -18,7 +18,7 @@ K_l (the variants of :class:`~scara_pin.batch.control.BatchedTerminalSliding`, l
 ``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, :mod:`scara_pin.control.laws.atsm`);
 the implicit TSM (every variant of
 :class:`~scara_pin.batch.implicit.BatchedImplicitSliding`; its step in
-:mod:`scara_pin.batch._numba_implicit`, compiled apart as a C function that the kernel calls by
+:mod:`scara_pin.control.laws.implicit`, compiled apart as a C function that the kernel calls by
 address (:func:`implicit_address`), a plant whose step does not converge recorded with
 reason 5); anything else runs on the numpy engine.
 
@@ -29,15 +29,13 @@ needs no numba.
 
 from __future__ import annotations
 
-import hashlib
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
 from .._optional import require
-from ..control import laws as laws_package
+from ..control.laws import _jit as laws_jit
 from ..exceptions import InvalidInputError
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
@@ -57,53 +55,31 @@ REASONS = (
 )
 
 
-#: What the compiled kernel depends on besides its own file: numba keys its disk cache on the
-#: SHA-256 of ``_numba_kernels.py`` alone, so an edit of a sibling kernel module or of a constant
-#: the kernels read (arm lengths, g, the friction's velocity scale) would load stale machine code.
+#: What the compiled kernel depends on besides its own file: numba keys its disk cache on
+#: ``_numba_kernels.py`` alone, so an edit of a sibling kernel module, of a law it inlines or of
+#: a constant the kernels read (arm lengths, g, the friction's velocity scale) would load stale
+#: machine code.
 _STAMP = "_numba_kernels.sources.sha256"
-_refreshed: set[str] = set()
 
 
 def sources_digest() -> str:
-    """SHA-256 of every ``_numba_*.py`` beside this module and of the laws it inlines, the constants, numba's version.
+    """SHA-256 of every ``_numba_*.py`` beside this module, of the laws it inlines, the constants, numba's version.
 
     The laws' arithmetic (:mod:`scara_pin.control.laws`) is inlined into the kernel, so an edit
     of a law module must flush the kernel's cache too.
     """
-    digest = hashlib.sha256()
-    laws = Path(laws_package.__file__).parent
-    for path in sorted(Path(__file__).parent.glob("_numba_*.py")) + sorted(laws.glob("*.py")):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes())
-    numba = require("numba", "fast", purpose="the batched simulator's compiled engine")
-    digest.update(repr((D2, D3, GRAVITY, VELOCITY_SCALE, numba.__version__)).encode())
-    return digest.hexdigest()
+    files = sorted(Path(__file__).parent.glob("_numba_*.py")) + laws_jit.sources()
+    return laws_jit.digest(files, (D2, D3, GRAVITY, VELOCITY_SCALE))
 
 
 def refresh_cache(dispatcher: object) -> None:
     """Empty the compiled engine's disk cache if what it was compiled from has changed (:data:`_STAMP`).
 
-    Once a process, before the kernel or the implicit step's C function is compiled or loaded.
-    The stamp beside numba's index files (in ``dispatcher``'s cache directory, where every
-    ``_numba_*`` function's cache is) holds :func:`sources_digest` of the sources the cached
-    code was compiled from; when it differs, every ``_numba_*`` function's index is deleted
-    (numba then compiles and saves anew: it checks a function against its own file only, not
-    against the functions it calls) and the stamp rewritten (a temporary file renamed into place).
+    Once a process, before the kernel or the implicit step's C function is compiled or loaded:
+    :func:`scara_pin.control.laws._jit.refresh_cache` on every ``_numba_*`` function's index in
+    ``dispatcher``'s cache directory, against :func:`sources_digest`.
     """
-    cache = getattr(dispatcher, "_cache", None)
-    where = getattr(cache, "_cache_path", None)
-    if where is None or where in _refreshed:
-        return
-    stamp = Path(where) / _STAMP
-    digest = sources_digest()
-    old = stamp.read_text().strip() if stamp.is_file() else None
-    if old != digest:
-        for index in Path(where).glob("_numba_*.nbi"):
-            index.unlink(missing_ok=True)
-        stamp.parent.mkdir(parents=True, exist_ok=True)
-        tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}.tmp")
-        tmp.write_text(digest + "\n")
-        os.replace(tmp, stamp)
-    _refreshed.add(where)
+    laws_jit.refresh_cache(dispatcher, _STAMP, "_numba_*.nbi", sources_digest())
 
 
 def _kernels() -> object:
@@ -192,7 +168,7 @@ def tsm_parameters(law: object) -> tuple:
 
 
 def implicit_parameters(law: object) -> tuple:
-    """The implicit TSM's parameters as ``_numba_implicit.implicit_torque`` takes them (dummies for the others).
+    """The implicit TSM's parameters as ``_numba_implicit_c.implicit_c`` takes them (dummies for the others).
 
     (θ̂ of M̂ (11,), T K (4,), T K_l (4, 4), the robust columns' mask (11,), T [s], r, T ρ,
     tolerance, iteration budget, K_l ≠ 0): T K, T K_l, T ρ the single-run solver's products.

@@ -50,12 +50,13 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import real_scalar
-from ..exceptions import GainError, InvalidInputError
+from ..exceptions import GainError, ImplicitSolverError, InvalidInputError
 from ..model.dynamics import reference_torque
 from ..model.robot import Robot
 from .controller import Controller, ReferencePoint, memoryless, nominal_robot, nonnegative
 from .gains import ITSM_TUNED
-from .implicit_step import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, ImplicitStep, diagonal_k, solve_unchecked
+from .implicit_step import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, ImplicitStep, diagonal_k, step_parameters
+from .laws import implicit, tsm
 from .registry import Law, StateLaw, register
 from .terminal_sliding import (
     DEFAULT_EPSILON,
@@ -165,20 +166,30 @@ class ImplicitTerminalSlidingController:
             raise GainError("robust_columns", robust_columns, "None when no regressor is given")
         else:
             self.theta0 = self.robust_columns = None
-        every = self.robust_columns is None or len(self.robust_columns) == self.theta0.shape[0]
-        self._columns = None if every else list(self.robust_columns)  # None: Y itself, not a copy
         self.regressor = regressor
         self._y_lists = getattr(regressor, "unchecked", None)
-        self._kl = self.k_linear if np.any(self.k_linear) else None
+        # the compiled step's parameters (laws.implicit): the robust columns as a mask on Y
+        self._m = 1 if self.theta0 is None else self.theta0.shape[0]
+        mask = np.ones(self._m)
+        if self.robust_columns is not None:
+            mask[:] = 0.0
+            mask[list(self.robust_columns)] = 1.0
+        kl = self.k_linear if np.any(self.k_linear) else None
+        rho_used = self.rho if regressor is not None else 0.0
+        self._params = step_parameters(
+            n, self.dt, self.k_diag, self.r, kl, mask, rho_used, self.tolerance, self.max_iterations
+        )
+        self._no_y = np.zeros((n, 1))
+        self._yts = np.empty(self._m)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the last sliding variable and step (the step's warm start included)."""
+        n = self.robot.nv
         self.sliding_variable = np.zeros(n)
         self.predicted = np.zeros(n)
         self.last_step: ImplicitStep | None = None
-
-    def reset(self) -> None:
-        """Forget the last sliding variable and step."""
-        self.sliding_variable = np.zeros(self.robot.nv)
-        self.predicted = np.zeros(self.robot.nv)
-        self.last_step = None
+        self._work = implicit.workspace(n, self._m)
 
     def compute(self, t: float, q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
         """τ = Y θ0 + M̂ (σ − s_k)/T, shape (nv,) [N·m | N] (module docstring, Eqs. 1–2).
@@ -197,26 +208,26 @@ class ImplicitTerminalSlidingController:
         """
         s, v_r, a_r = self._surface.references(q, v, reference)
         model, data = self.robot.model, self.robot.data
-        m = pin.crba(model, data, q)
-        y = None
+        m = np.ascontiguousarray(pin.crba(model, data, q))
+        n = s.shape[0]
         if self.regressor is None:
-            tau0 = reference_torque(model, data, q, v, v_r, a_r)
+            y = self._no_y
+            tau = np.array(reference_torque(model, data, q, v, v_r, a_r))
         else:
             if self._y_lists is not None:
-                y = np.asarray(self._y_lists(q.tolist(), v.tolist(), v_r.tolist(), a_r.tolist()))
+                y = self._y_lists(q.tolist(), v.tolist(), v_r.tolist(), a_r.tolist())
             else:
-                y = np.asarray(self.regressor(q, v, v_r, a_r))
-            tau0 = y.dot(self.theta0)
-        y_robust = None
-        if self.rho > 0:
-            y_robust = y if self._columns is None else y[:, self._columns]  # Y_c
-        step = solve_unchecked(
-            m, s, self.dt, self.k_diag, self.r, self._kl, y_robust, self.rho, self.tolerance, self.max_iterations
-        )
+                y = np.ascontiguousarray(self.regressor(q, v, v_r, a_r), dtype=float)
+            tau = np.empty(n)
+            tsm.robust_model_exact(y, self.theta0, s, self._params[2], 0.0, 0.0, self._yts, tau)  # Y θ0
+        ok, iterations, residual, tol = implicit.implicit_torque(m, s, y, self._params, tau, self._work, n, y.shape[1])
+        if not ok:
+            raise ImplicitSolverError(iterations, residual, tol)
+        sigma = self._work[0][20].copy()
         self.sliding_variable = s
-        self.predicted = step.sigma
-        self.last_step = step
-        return tau0 + m.dot(step.sigma - s) / self.dt
+        self.predicted = sigma
+        self.last_step = ImplicitStep(sigma=sigma, iterations=iterations, residual=residual, tolerance=tol)
+        return tau
 
 
 def linearisation(controller: ImplicitTerminalSlidingController, nominal: Robot) -> tuple[StateLaw, str]:

@@ -1,10 +1,12 @@
-"""Damped Newton on the implicit TSM's F, compiled, and its small linear algebra (load through numba_engine).
+"""Damped Newton on the implicit step's F, compiled, and its small linear algebra.
 
-The pieces of :mod:`scara_pin.batch._numba_implicit` (which says what the port keeps and what
-differs from :mod:`scara_pin.control.implicit_step`): :func:`newton` is
-``implicit_step._newton`` in y = sig(σ)^r on the leading n ≤ 4 coordinates of preallocated
-scratch; :func:`eigh` the Gram matrix's eigenvalues by cyclic Jacobi; :func:`solve` Gaussian
-elimination with partial pivoting; :func:`row_rank` (with :func:`cholesky_bound`) the cheap rank test of the usual tick.
+The pieces of :mod:`scara_pin.control.laws.implicit` (whose docstring is the method):
+:func:`newton`, damped Newton in y = sig(σ)^r on the leading n coordinates of preallocated
+scratch; :func:`svd_rows` Y_c's singular values by one-sided Jacobi; :func:`solve` Gaussian
+elimination with partial pivoting; :func:`row_rank` (with :func:`cholesky_bound`) the cheap rank
+test of the usual tick. Generic in the number of joints n and of parameters mp, which the
+caller passes: the batch kernel's C function passes the literals 4 and 11, so numba compiles
+a specialisation with those loops unrolled; a single run passes its robot's (a runtime value).
 
 Three savings over the single-run loop, the same iterates up to rounding: σ = sig(y)^(1/r) and
 F(σ) are carried from the accepted line-search point instead of recomputed, and dσ/dy =
@@ -12,7 +14,7 @@ F(σ) are carried from the accepted line-search point instead of recomputed, and
 an iteration's cost.
 """
 
-# ruff: noqa: ANN001, ANN202  (numba kernels: numba types the arguments at the call)
+# ruff: noqa: ANN001, ANN201, ANN202  (compiled: numba types the arguments and results at the call)
 from __future__ import annotations
 
 import math
@@ -20,14 +22,14 @@ import math
 import numba as nb
 import numpy as np
 
-from ._numba_options import JIT
+from ._jit import STEP as JIT
 
 EPS = float(np.finfo(float).eps)
 
 
 @nb.njit(inline="always", **JIT)
 def sig(x, power):
-    """sign(x)|x|^power (implicit_step._sig)."""
+    """sign(x)|x|^power."""
     return x if power == 1.0 else math.copysign(abs(x) ** power, x)
 
 
@@ -56,61 +58,67 @@ def solve(a, b, n, x):
 
 
 @nb.njit(**JIT)
-def eigh(a, v):
-    """Eigenvalues (descending, returned in a's diagonal order by v's columns) of the symmetric 4 × 4 ``a``.
+def svd_rows(yreg, a, v, sv, n, mp):
+    """Singular values (descending, into ``sv``) and left singular vectors (``v``'s columns) of Y_c (n, mp).
 
-    Cyclic Jacobi: ``a`` is overwritten (its diagonal the eigenvalues), ``v`` gets the
-    eigenvectors as columns; then both are sorted by eigenvalue, largest first.
+    One-sided (Hestenes) Jacobi on the rows of a copy ``a`` of Y_c: plane rotations of pairs of
+    rows until every pair is orthogonal to rounding, accumulated in V, so that Y_c = V A with
+    A's rows orthogonal; their norms are the singular values. Unlike the eigenvalues of the
+    Gram matrix Y_c Y_cᵀ (whose rounding, ε λ_max, hides singular values below √ε σ_max ≈ 1.5e-8
+    σ_max), these are accurate to about ε σ_max, so the rank threshold 1e-12 σ_max is resolved
+    for any Y (found by the random problems of tests/test_implicit_sliding.py, whose Y has fewer
+    columns than rows).
     """
-    n = 4
     for i in range(n):
+        for c in range(mp):
+            a[i, c] = yreg[i, c]
         for j in range(n):
             v[i, j] = 1.0 if i == j else 0.0
-    for _sweep in range(50):
-        off = 0.0
+    for _sweep in range(60):
+        rotated = False
         for p in range(n):
             for q in range(p + 1, n):
-                off += a[p, q] * a[p, q]
-        if off == 0.0:
-            break
-        for p in range(n):
-            for q in range(p + 1, n):
-                apq = a[p, q]
-                if apq == 0.0:
+                alpha, beta, gamma = 0.0, 0.0, 0.0
+                for c in range(mp):
+                    alpha += a[p, c] * a[p, c]
+                    beta += a[q, c] * a[q, c]
+                    gamma += a[p, c] * a[q, c]
+                if gamma == 0.0 or abs(gamma) <= EPS * math.sqrt(alpha * beta):
                     continue
-                if abs(a[p, p]) + 1e20 * abs(apq) == abs(a[p, p]) and abs(a[q, q]) + 1e20 * abs(apq) == abs(a[q, q]):
-                    a[p, q] = a[q, p] = 0.0  # below rounding of both diagonal entries
-                    continue
-                theta = (a[q, q] - a[p, p]) / (2.0 * apq)
-                t = math.copysign(1.0, theta) / (abs(theta) + math.sqrt(theta * theta + 1.0))
-                c = 1.0 / math.sqrt(t * t + 1.0)
-                s = t * c
-                for k in range(n):  # columns p, q of a J
-                    akp, akq = a[k, p], a[k, q]
-                    a[k, p], a[k, q] = c * akp - s * akq, s * akp + c * akq
-                for k in range(n):  # rows p, q of Jᵀ (a J)
-                    apk, aqk = a[p, k], a[q, k]
-                    a[p, k], a[q, k] = c * apk - s * aqk, s * apk + c * aqk
-                a[p, q] = a[q, p] = 0.0
+                rotated = True
+                zeta = (beta - alpha) / (2.0 * gamma)
+                t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
+                cs = 1.0 / math.sqrt(1.0 + t * t)
+                sn = cs * t
+                for c in range(mp):
+                    apc, aqc = a[p, c], a[q, c]
+                    a[p, c], a[q, c] = cs * apc - sn * aqc, sn * apc + cs * aqc
                 for k in range(n):
                     vkp, vkq = v[k, p], v[k, q]
-                    v[k, p], v[k, q] = c * vkp - s * vkq, s * vkp + c * vkq
+                    v[k, p], v[k, q] = cs * vkp - sn * vkq, sn * vkp + cs * vkq
+        if not rotated:
+            break
+    for i in range(n):
+        acc = 0.0
+        for c in range(mp):
+            acc += a[i, c] * a[i, c]
+        sv[i] = math.sqrt(acc)
     for i in range(n):  # selection sort, largest first
         best = i
         for j in range(i + 1, n):
-            if a[j, j] > a[best, best]:
+            if sv[j] > sv[best]:
                 best = j
         if best != i:
-            a[i, i], a[best, best] = a[best, best], a[i, i]
+            sv[i], sv[best] = sv[best], sv[i]
             for k in range(n):
                 v[k, i], v[k, best] = v[k, best], v[k, i]
 
 
 @nb.njit(inline="always", **JIT)
-def yt_times(sigma, yreg, n, yts):
-    """Yᵀσ into yts (11,), the columns in order; returns ‖Yᵀσ‖ (the objective's and Newton's robust term)."""
+def yt_times(sigma, yreg, n, mp, yts):
+    """Yᵀσ into yts (mp,), the columns in order; returns ‖Yᵀσ‖ (the objective's and Newton's robust term)."""
     norm2 = 0.0
-    for c in range(11):
+    for c in range(mp):
         acc = 0.0
         for i in range(n):
             acc += sigma[i] * yreg[i, c]
@@ -120,8 +128,8 @@ def yt_times(sigma, yreg, n, yts):
 
 
 @nb.njit(**JIT)
-def objective(m, s, sigma, y, tk, r, tkl, has_kl, yreg, trho, n, yts):
-    """F(σ) (implicit_step._objective), y = sig(σ)^r."""
+def objective(m, s, sigma, y, tk, r, tkl, has_kl, yreg, trho, n, mp, yts):
+    """F(σ) (:mod:`.implicit`), y = sig(σ)^r."""
     quad, reach = 0.0, 0.0
     for i in range(n):
         acc = 0.0
@@ -137,18 +145,18 @@ def objective(m, s, sigma, y, tk, r, tkl, has_kl, yreg, trho, n, yts):
                 acc += sigma[i] * tkl[i, j] * sigma[j]
         value += 0.5 * acc
     if trho > 0:
-        value += trho * yt_times(sigma, yreg, n, yts)
+        value += trho * yt_times(sigma, yreg, n, mp, yts)
     return value
 
 
 @nb.njit(**JIT)
-def newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, start, limit, y, n, wv, wm, yts):
-    """implicit_step._newton: damped Newton in y; σ into wv[1]. Returns (converged, iterations, residual).
+def newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, start, limit, y, n, mp, wv, wm, yts):
+    """Damped Newton in y (:mod:`.implicit`, step 2); σ into wv[1]. Returns (converged, iterations, residual).
 
-    ``y`` (n,) is the start (sig(s_k)^r in the single-run solver) and is overwritten. Numba
-    compiles one specialisation per literal argument: ``start`` and ``has_kl`` come from runtime
-    values, ``n`` is the literal 4 on the full problem (unrolled loops, the speed) and a runtime
-    d on the null set's reduced one: two specialisations.
+    ``y`` (n,) is the start and is overwritten. Numba compiles one specialisation per literal
+    argument: ``start`` and ``has_kl`` come from runtime values; in the kernel ``n`` is the
+    literal 4 on the full problem (unrolled loops, the speed) and a runtime d on the null set's
+    reduced one, ``mp`` the literal 11.
     """
     sigma, grad, step, trial, dsig, ps, tsig, rhs = wv[1], wv[2], wv[3], wv[4], wv[5], wv[6], wv[7], wv[0]
     hess, jac = wm[0], wm[1]
@@ -170,11 +178,11 @@ def newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, start, limit, y, n, 
                     acc += tkl[i, j] * sigma[j]
                 grad[i] += acc
         if trho > 0:
-            nb_ = yt_times(sigma, yreg, n, yts)
+            nb_ = yt_times(sigma, yreg, n, mp, yts)
             if nb_ > 0:
                 for i in range(n):
                     acc = 0.0
-                    for c in range(11):
+                    for c in range(mp):
                         acc += yreg[i, c] * yts[c]
                     ps[i] = acc
                 w = trho / nb_
@@ -197,7 +205,7 @@ def newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, start, limit, y, n, 
             rhs[i] = -grad[i]
         solve(jac, rhs, n, step)
         if it == start:  # later: F at the accepted point of the last line search
-            f0 = objective(m, s, sigma, y, tk, r, tkl, has_kl, yreg, trho, n, yts)
+            f0 = objective(m, s, sigma, y, tk, r, tkl, has_kl, yreg, trho, n, mp, yts)
         slope = 0.0
         for i in range(n):
             slope += dsig[i] * grad[i] * step[i]
@@ -206,7 +214,7 @@ def newton(m, s, tk, r, tkl, has_kl, yreg, gram, trho, tol, start, limit, y, n, 
             for i in range(n):
                 trial[i] = y[i] + alpha * step[i]
                 tsig[i] = sig(trial[i], inv_r)
-            f1 = objective(m, s, tsig, trial, tk, r, tkl, has_kl, yreg, trho, n, yts)
+            f1 = objective(m, s, tsig, trial, tk, r, tkl, has_kl, yreg, trho, n, mp, yts)
             if f1 <= f0 + 1e-4 * alpha * slope + 8 * EPS * abs(f0) or alpha < 1e-12:
                 break
             alpha *= 0.5
@@ -232,12 +240,12 @@ def gradient(m, s, sigma, tk, r, tkl, has_kl, n, out):
 
 
 @nb.njit(inline="always", **JIT)
-def quad(sigma, gram):
+def quad(sigma, gram, n):
     """√max(σᵀ Y Yᵀ σ, 0) = ‖Yᵀσ‖ through the Gram matrix (the λ path's)."""
     acc = 0.0
-    for i in range(4):
+    for i in range(n):
         row = 0.0
-        for j in range(4):
+        for j in range(n):
             row += gram[i, j] * sigma[j]
         acc += sigma[i] * row
     return math.sqrt(max(acc, 0.0))
@@ -275,8 +283,8 @@ def cholesky_bound(gram, keep, k, low, inv, ref):
 
 
 @nb.njit(**JIT)
-def row_rank(gram, yreg, cls, keep, low, inv):
-    """The rank of Y_c (4, 11) from its rows, when they decide it as the SVD would: (decided, k, rank).
+def row_rank(gram, yreg, cls, keep, low, inv, n, mp):
+    """The rank of Y_c (n, mp) from its rows, when they decide it as the SVD would: (decided, k, rank).
 
     Rows are classed in ``cls``: 1, zero, or orthogonal to every other row (a zero off-diagonal
     Gram entry: joint 4's row on the SCARA) with a norm (its singular value, its left singular
@@ -287,11 +295,11 @@ def row_rank(gram, yreg, cls, keep, low, inv):
     the Gram's eigenvalues.
     """
     k, trace, alone_max = 0, 0.0, 0.0
-    for i in range(4):
+    for i in range(n):
         zero, alone = True, True
-        for c in range(11):
+        for c in range(mp):
             zero = zero and yreg[i, c] == 0.0
-        for j in range(4):
+        for j in range(n):
             alone = alone and (j == i or gram[i, j] == 0.0)
         if zero:
             cls[i] = 1
@@ -306,7 +314,7 @@ def row_rank(gram, yreg, cls, keep, low, inv):
     lower = max(trace / k if k else 0.0, alone_max)  # bounds on the Gram's largest eigenvalue
     upper = max(trace, alone_max)
     rank = 0
-    for i in range(4):
+    for i in range(n):
         if cls[i] == 2:
             if gram[i, i] <= 0.25e-24 * lower:
                 cls[i] = 1
@@ -321,7 +329,7 @@ def row_rank(gram, yreg, cls, keep, low, inv):
 
 @nb.njit(**JIT)
 def dual_norm(low, keep, k, g, z):
-    """‖L⁻¹ g[keep[:k]]‖², the rows of :func:`cholesky_bound`'s part of ‖Y⁺ g‖²; z: scratch (4,)."""
+    """‖L⁻¹ g[keep[:k]]‖², the rows of :func:`cholesky_bound`'s part of ‖Y⁺ g‖²; z: scratch (n,)."""
     out = 0.0
     for a in range(k):
         acc = g[keep[a]]
