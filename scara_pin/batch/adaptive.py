@@ -25,6 +25,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..control.adaptive_sliding import AdaptiveTerminalSlidingController
+from . import laws
+from .laws import rows
 
 
 class BatchedAdaptiveSliding:
@@ -53,7 +55,7 @@ class BatchedAdaptiveSliding:
 
     def kernel_adaptation(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(T diag Γ, θ_min, θ_max), each (11,) and contiguous, as the compiled kernel takes them."""
-        return self.step[:, 0].copy(), self.lower[:, 0].copy(), self.upper[:, 0].copy()
+        return self._box
 
     def __init__(self, controller: AdaptiveTerminalSlidingController, sliding: object) -> None:
         c = controller
@@ -63,6 +65,7 @@ class BatchedAdaptiveSliding:
         self.step = (c.dt * np.diag(c.gamma))[:, None]  # the single-run controller's _step, T diag(Γ)
         self.lower = c.theta_min[:, None].copy()
         self.upper = c.theta_max[:, None].copy()
+        self._box = (self.step[:, 0].copy(), self.lower[:, 0].copy(), self.upper[:, 0].copy())
         self.theta_hat = None
 
     @property
@@ -83,6 +86,9 @@ class BatchedAdaptiveSliding:
         """
         theta = self.theta_hat
         tau, y = self.sliding._torque(q, v, q_d, v_d, a_d, theta)
-        yts = np.einsum("ib,ikb->kb", self.sliding.sliding_variable, y)  # Y_kᵀ s_k, (11, B)
-        self.theta_hat = np.minimum(np.maximum(theta - self.step * yts, self.lower), self.upper)
+        b = q.shape[1]
+        estimate = rows(theta, b)  # the single-run controller's update, plant by plant (laws.atsm)
+        s = rows(self.sliding.sliding_variable, b)
+        laws.atsm_adapt(s, np.ascontiguousarray(y.transpose(2, 0, 1)), *self._box, estimate)
+        self.theta_hat = np.ascontiguousarray(estimate.T)
         return tau

@@ -1,23 +1,25 @@
-"""Control laws for B SCARA plants at once: CTC and the paper's explicit TSM, vectorised over B.
+"""Control laws for B SCARA plants at once, for the numpy engine: the single-run laws' own arithmetic.
 
-Each batched law is built from a single-run controller (:func:`batched_controller`), reading its
-gains and nominal model, so the law has one set of parameters; what changes is the
-arithmetic, on joint-major arrays (4, B) (:mod:`scara_pin.batch.dynamics`):
+Each batched law is built from a single-run controller (:func:`batched_controller`, through
+the controller's registered law and its batch form, :data:`BATCH_FORMS`), reading its gains
+and nominal model, so the law has one set of parameters and one arithmetic: the law module's
+(:mod:`scara_pin.control.laws`), run plant by plant in compiled loops (:mod:`.laws`), on the
+batch's vectorised closed-form model (:mod:`scara_pin.batch.dynamics`) and joint-major arrays
+(4, B):
 
-* :class:`BatchedComputedTorque`: τ = M̂ (q̈_d + K_v (q̇_d − q̇) + K_p (q_d − q) + K_i ∫) + Ĉ q̇ + Ĝ
-  (:mod:`scara_pin.control.computed_torque`), M̂, Ĉ q̇ + Ĝ in closed form on θ̂ = θ(nominal).
-* :class:`BatchedTerminalSliding`: Eqs. 5–12 (:mod:`scara_pin.control.terminal_sliding`):
-  φ with its ε band, q̇r, q̈r, s, the batched regressor Y, the robust term and the reaching
-  term, with numpy's ``power`` in place of libm's ``pow`` (the last bit may differ: the law
-  agrees to rounding, ``tests/test_batched.py`` checks 1e-12 N·m a tick).
+* :class:`BatchedComputedTorque`: τ = M̂ a + Ĉ q̇ + Ĝ with a = q̈_d + K_v ė + K_p e + K_i ∫e
+  (:func:`scara_pin.control.laws.ctc.command`), M̂, Ĉ q̇ + Ĝ in closed form on θ̂ = θ(nominal).
+* :class:`BatchedTerminalSliding`: Eqs. 5–12 (:mod:`scara_pin.control.laws.tsm`): the surface,
+  the batched regressor Y, the robust term and the reaching term.
 * :class:`~scara_pin.batch.adaptive.BatchedAdaptiveSliding`: the adaptive TSM, this TSM
-  on a per-plant estimate θ̂ (11, B) with its clipped Slotine–Li update.
+  on a per-plant estimate θ̂ (11, B) with its clipped update (:mod:`scara_pin.control.laws.atsm`).
 * :class:`~scara_pin.batch.implicit.BatchedImplicitSliding` (its own module): the implicit
-  TSM (:mod:`scara_pin.control.implicit_sliding`) on this surface, its step plant by plant.
+  TSM on this surface, its compiled step plant by plant (:mod:`scara_pin.control.laws.implicit`).
 
-The controller's nominal robot must be the SCARA with the nominal arm lengths d2, d3
-(the closed form's geometry). Every method is unchecked: the simulator passes finite float64
-arrays of shape (4, B).
+The compiled engine (:mod:`scara_pin.batch.numba_engine`) inlines the same law functions into
+its kernel. The controller's nominal robot must be the SCARA with the nominal arm lengths d2,
+d3 (the closed form's geometry). Every method is unchecked: the simulator passes finite
+float64 arrays of shape (4, B).
 """
 
 from __future__ import annotations
@@ -38,9 +40,11 @@ from ..model.parameters import D2, D3
 from ..model.robot import Robot
 from ..model.scara import scara_geometry
 from ..model.scara_regressor import regressor, theta
+from . import laws
 from .adaptive import BatchedAdaptiveSliding
 from .dynamics import batch_regressor, inverse_dynamics
 from .implicit import BatchedImplicitSliding
+from .laws import rows
 
 
 def nominal_theta(robot: Robot, name: str = "controller") -> np.ndarray:
@@ -66,34 +70,6 @@ def _apply(gain: np.ndarray, x: np.ndarray) -> np.ndarray:
     return gain @ x
 
 
-# The contractions of the law over the joints or the columns of Y, as sums of element-wise
-# products in a fixed order: each plant's bits then do not depend on the batch around it (a
-# reduction such as einsum may group its terms by the array's size), so a robustness study's
-# rows do not depend on its chunks.
-def _transpose_times(y: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Yᵀ s, (11, B): Σ_i Y[i, k] s[i], i = 0 … 3 in order."""
-    out = y[0] * s[0]
-    for i in range(1, y.shape[0]):
-        out = out + y[i] * s[i]
-    return out
-
-
-def _squares(x: np.ndarray) -> np.ndarray:
-    """Σ_k x[k]², (B,), k in order."""
-    out = x[0] * x[0]
-    for k in range(1, x.shape[0]):
-        out = out + x[k] * x[k]
-    return out
-
-
-def _times(y: np.ndarray, th: np.ndarray) -> np.ndarray:
-    """Y θ, (4, B): Σ_k Y[:, k] θ[k], k = 0 … 10 in order (θ (11, 1) or (11, B))."""
-    out = y[:, 0] * th[0]
-    for k in range(1, y.shape[1]):
-        out = out + y[:, k] * th[k]
-    return out
-
-
 class BatchedComputedTorque:
     """:class:`~scara_pin.control.computed_torque.ComputedTorqueController` for B plants.
 
@@ -110,8 +86,10 @@ class BatchedComputedTorque:
     def __init__(self, controller: ComputedTorqueController) -> None:
         self.name = controller.name
         self.theta0 = nominal_theta(controller.robot)
-        self.kp, self.kv, self.ki, self.dt = controller.kp, controller.kv, controller.ki, controller.dt
+        self.kp, self.kv, self.ki = (np.ascontiguousarray(g) for g in (controller.kp, controller.kv, controller.ki))
+        self.dt = controller.dt
         self.integrates = bool(np.any(self.ki != 0))
+        self._diagonal = all(_diagonal(g) for g in (self.kp, self.kv, self.ki))
         self._integral = None
 
     def compiled(self) -> bool:
@@ -120,16 +98,20 @@ class BatchedComputedTorque:
 
     def reset(self, batch: int) -> None:
         """Zero the integral of the error of ``batch`` plants."""
-        self._integral = np.zeros((4, batch))
+        self._integral = np.zeros((batch, 4))  # plant-major, as the compiled command takes it
 
     def torque(self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> np.ndarray:
-        """τ (4, B) [N·m | N] at measured q (4, B) [rad | m], q̇ (4, B) and the reference (4, 1) or (4, B)."""
-        e = q_d - q
-        a_cmd = a_d + _apply(self.kv, v_d - v) + _apply(self.kp, e)
-        if self.integrates:
-            self._integral = self._integral + e * self.dt
-            a_cmd = a_cmd + _apply(self.ki, self._integral)
-        return inverse_dynamics(q, v, a_cmd, self.theta0)
+        """τ (4, B) [N·m | N] at measured q (4, B) [rad | m], q̇ (4, B) and the reference (4, 1) or (4, B).
+
+        The command a is the single-run law's (:func:`scara_pin.control.laws.ctc.command`), plant by
+        plant; τ = M̂ a + Ĉ q̇ + Ĝ in the batch's closed form.
+        """
+        b = q.shape[1]
+        a_cmd = np.empty((b, 4))
+        e = rows(q_d - q, b)
+        args = (self.kp, self.kv, self.ki, self._integral, self.dt, self.integrates, self._diagonal, a_cmd)
+        laws.ctc_command(e, rows(v, b), rows(v_d, b), rows(a_d, b), *args)
+        return inverse_dynamics(q, v, np.ascontiguousarray(a_cmd.T), self.theta0)
 
 
 class BatchedTerminalSliding:
@@ -166,6 +148,8 @@ class BatchedTerminalSliding:
         if c.robust_columns is not None:
             self.mask = np.zeros((11, 1))
             self.mask[list(c.robust_columns)] = 1.0
+        self._mask = np.ones(11) if self.mask is None else self.mask[:, 0].copy()
+        self._alpha, self._lam = self.alpha[:, 0].copy(), self.lam[:, 0].copy()
         self.sliding_variable = None
 
     def compiled(self) -> bool:
@@ -176,23 +160,6 @@ class BatchedTerminalSliding:
         """Forget the last sliding variable of ``batch`` plants."""
         self.sliding_variable = np.zeros((4, batch))
 
-    def _phi(self, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(φ(q̃), φ'(q̃)), each (4, B): the power outside the ε band, the C¹ polynomial inside."""
-        p = self.p
-        if p == 1.0:
-            return e, np.ones_like(e)
-        ax = np.abs(e)
-        a, b = self.band
-        power = ax**p
-        with np.errstate(divide="ignore"):
-            slope = np.where(ax > 0, p * ax ** (p - 1.0), np.inf)
-        phi = np.sign(e) * power
-        inside = ax < self.epsilon
-        if inside.any():
-            phi = np.where(inside, a * e + b * e * ax, phi)
-            slope = np.where(inside, a + 2.0 * b * ax, slope)
-        return phi, slope
-
     def torque(self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> np.ndarray:
         """τ = Y θ0 + w − K s^r − K_l s, (4, B) [N·m | N] (Eqs. 11–12), reference (4, 1) or (4, B)."""
         return self._torque(q, v, q_d, v_d, a_d, self.theta0)[0]
@@ -200,35 +167,30 @@ class BatchedTerminalSliding:
     def references(
         self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(s, q̇r, q̈r), each (4, B): the explicit surface of TSM (Eqs. 5–10, the ε band)."""
-        e = q - q_d
-        ed = v - v_d
-        phi, dphi = self._phi(e)
-        v_r = v_d - self.alpha * e - self.lam * phi
-        with np.errstate(invalid="ignore"):
-            term = np.where((e == 0) & (ed == 0), 0.0, dphi * ed)
-        a_r = a_d - self.alpha * ed - self.lam * term
-        return v - v_r, v_r, a_r
+        """(s, q̇r, q̈r), each (4, B): the single-run law's surface (:func:`scara_pin.control.laws.tsm.surface`)."""
+        b = q.shape[1]
+        s, v_r, a_r = np.empty((b, 4)), np.empty((b, 4)), np.empty((b, 4))
+        band = tuple(float(x) for x in self.band)
+        args = (self._alpha, self._lam, self.p, self.epsilon, *band, s, v_r, a_r)
+        laws.tsm_surface(rows(q - q_d, b), rows(v, b), rows(v_d, b), rows(a_d, b), *args)
+        return np.ascontiguousarray(s.T), np.ascontiguousarray(v_r.T), np.ascontiguousarray(a_r.T)
 
     def _torque(self, q, v, q_d, v_d, a_d, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
         """(τ, Y (4, 11, B)) of :meth:`torque` on the parameters ``th``, (11, 1) or (11, B).
 
         The law's one implementation, shared with
-        :class:`~scara_pin.batch.adaptive.BatchedAdaptiveSliding`, which passes its θ̂.
+        :class:`~scara_pin.batch.adaptive.BatchedAdaptiveSliding`, which passes its θ̂: the
+        single-run law's robust term and reaching law (:mod:`scara_pin.control.laws.tsm`) plant
+        by plant on the batch's Y.
         """
         s, v_r, a_r = self.references(q, v, q_d, v_d, a_d)
         self.sliding_variable = s
-        mag = np.abs(s) if self.r == 1.0 else np.abs(s) ** self.r
-        reach = _apply(self.k, np.sign(s) * mag)
         y = batch_regressor(q, v, v_r, a_r)
-        if self.rho > 0:
-            yts = _transpose_times(y, s)  # Yᵀs, (11, B)
-            if self.mask is not None:
-                yts = yts * self.mask
-            denom = np.maximum(np.sqrt(_squares(yts)), self.boundary_layer)
-            scale = np.divide(self.rho, denom, out=np.zeros_like(denom), where=denom > 0)
-            th = th - yts * scale
-        tau = _times(y, th) - reach
+        b = q.shape[1]
+        model, sig = np.empty((b, 4)), np.empty((b, 4))
+        laws.tsm_model(np.ascontiguousarray(y.transpose(2, 0, 1)), rows(th, b), rows(s, b), self._mask, self.rho,
+                       self.boundary_layer, self.r, model, sig)  # fmt: skip
+        tau = model.T - _apply(self.k, sig.T)
         if self._linear:
             tau = tau - _apply(self.k_linear, s)
         return tau, y

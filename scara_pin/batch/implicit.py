@@ -36,7 +36,9 @@ from ..control.implicit_step import solve_unchecked
 from ..control.laws import implicit
 from ..exceptions import ImplicitSolverError, InvalidInputError
 from ..model.scara_regressor import regressor
+from . import laws
 from .dynamics import batch_regressor, mass_matrix
+from .laws import rows
 
 
 class BatchedImplicitSliding:
@@ -119,7 +121,10 @@ class BatchedImplicitSliding:
         s, v_r, a_r = self.references(q, v, q_d, v_d, a_d)
         y = batch_regressor(q, v, v_r, a_r)
         b = q.shape[1]
-        tau = np.einsum("ikb,kb->ib", y, np.broadcast_to(self.theta0, (11, b)))
+        model, sig = np.empty((b, 4)), np.empty((b, 4))  # Y θ0, as the single-run law sums it (laws.tsm)
+        y_rows = np.ascontiguousarray(y.transpose(2, 0, 1))
+        laws.tsm_model(y_rows, rows(self.theta0, b), rows(s, b), np.ones(11), 0.0, 0.0, 1.0, model, sig)
+        tau = np.ascontiguousarray(model.T)
         m11, m12, m13, m22, m23, m33, m44 = (np.broadcast_to(e, (b,)) for e in mass_matrix(q, self.theta_model))
         zero = np.zeros(b)
         mass = np.array([[m11, m12, m13, zero], [m12, m22, m23, zero], [m13, m23, m33, zero], [zero, zero, zero, m44]])
