@@ -39,6 +39,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/sweep_epsilon.py
 	$(PY) benchmarks/compare_implicit.py
 	$(PY) benchmarks/compare_adaptive.py
+	$(PY) benchmarks/bench_laws.py --quick
 	$(PY) benchmarks/bench_batched.py --quick
 	$(PY) benchmarks/bench_study.py --quick --figure $(OUT)/robustness_growth.png
 

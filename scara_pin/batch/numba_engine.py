@@ -1,4 +1,4 @@
-"""The batched simulator's compiled engine (numba, the optional extra ``fast``): CTC, TSM and ITSM, plant by plant.
+"""The batched simulator's compiled engine (numba): CTC, TSM, ITSM and ATSM, plant by plant over the cores.
 
 Why numba: the numpy engine (:mod:`scara_pin.batch.simulate`) runs each operation over B plants
 but makes a temporary array of B floats for each of the several hundred operations of a tick (8
