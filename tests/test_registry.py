@@ -8,6 +8,8 @@ batch engines refuse it by name, since it has no batch form.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -209,3 +211,16 @@ def test_simulate_runs_a_built_law_without_the_registry_knowing_the_plant(scara)
 
     out = simulate(plant, ctrl, hold, duration=0.3, q0=q0 + 1e-3)
     assert np.abs(out.q[-1] - q0).max() < np.abs(out.q[0] - q0).max()
+
+
+def test_the_cli_lists_the_registry(capsys):
+    from scara_pin import cli
+
+    assert cli.main(["laws", "--json"]) == 0
+    rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)}
+    assert set(CONTROLLERS) <= set(rows) and rows["Toy-PD"]["batch"] is None
+    assert rows["ITSM-tuned"]["family"] == "ITSM" and rows["ITSM"]["aliases"] == ["implicit"]
+    assert rows["Toy-PD-linear"]["linearised"] and not rows["Toy-PD"]["linearised"]
+    assert cli.main(["laws"]) == 0
+    table = capsys.readouterr().out
+    assert "Toy-PD" in table and "simulate only" in table and "CTC" in table

@@ -41,6 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
     sub = parser.add_subparsers(dest="command", required=True)
     robot.add_summary(sub)
+    robot.add_laws(sub)
     reproduce.add_reproduce(sub)
     robustness.add_robustness(sub)
     checks.add_verify(sub)

@@ -1,4 +1,4 @@
-"""``scara-pin summary`` and ``scara-pin urdf``: the robot printed, and its URDF written from the parameters."""
+"""``scara-pin summary``, ``laws`` and ``urdf``: the robot printed, the law registry listed, the URDF written."""
 
 from __future__ import annotations
 
@@ -42,6 +42,43 @@ def _cmd_summary(args: argparse.Namespace) -> int:
     return 0
 
 
+def law_rows() -> list[dict[str, object]]:
+    """The law registry's catalogue as rows: name, family, batch form, linearisation, aliases, summary."""
+    from .. import study  # noqa: F401  (registers the study's variants, e.g. TSM-printed)
+    from ..control import registry
+
+    rows = []
+    for name in registry.catalogue():
+        e = registry.entry(name)
+        rows.append(
+            {
+                "name": e.name,
+                "family": e.law.family,
+                "batch": e.law.batch,
+                "linearised": e.law.linearise is not None,
+                "aliases": list(e.aliases),
+                "summary": e.summary,
+            }
+        )
+    return rows
+
+
+def _cmd_laws(args: argparse.Namespace) -> int:
+    rows = law_rows()
+    if args.json:
+        json.dump(rows, sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write("\n")
+        return 0
+    w = sys.stdout.write
+    w(f"{'name':12} {'law':7} {'batch':14} {'linearised':10}  summary\n")
+    for r in rows:
+        batch = r["batch"] or "simulate only"
+        aliases = f" (also {', '.join(r['aliases'])})" if r["aliases"] else ""
+        linear = "yes" if r["linearised"] else "no"
+        w(f"{r['name']:12} {r['family']:7} {batch:14} {linear:10}  {r['summary']}{aliases}\n")
+    return 0
+
+
 def _cmd_urdf(args: argparse.Namespace) -> int:
     from .._outputs import write_file
     from ..model.scara_urdf import packaged_urdf_path, scara_urdf_xml
@@ -67,6 +104,13 @@ def add_summary(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("summary", help="print the model: joints, base parameters, M(0), G(0)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=_cmd_summary)
+
+
+def add_laws(sub: argparse._SubParsersAction) -> None:
+    """Add ``scara-pin laws`` to the subcommands ``sub``."""
+    p = sub.add_parser("laws", help="list the registered control laws (scara_pin.control.catalogue())")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=_cmd_laws)
 
 
 def add_urdf(sub: argparse._SubParsersAction) -> None:
