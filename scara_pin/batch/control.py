@@ -3,7 +3,7 @@
 Each batched law is built from a single-run controller (:func:`batched_controller`, through
 the controller's registered law and its batch form, :data:`BATCH_FORMS`), reading its gains
 and nominal model, so the law has one set of parameters and one arithmetic: the law module's
-(:mod:`scara_pin.control.laws`), run plant by plant in compiled loops (:mod:`.laws`), on the
+(:mod:`scara_pin.control.laws`), run plant by plant in compiled loops (:mod:`scara_pin.batch.laws`), on the
 batch's vectorised closed-form model (:mod:`scara_pin.batch.dynamics`) and joint-major arrays
 (4, B):
 

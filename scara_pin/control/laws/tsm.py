@@ -1,12 +1,12 @@
 """The terminal sliding law's arithmetic (Eqs. 5–12; the classes: :mod:`scara_pin.control.terminal_sliding`).
 
 With the tracking error q̃ = q − q_d, the odd-ratio power φ(x) = sign(x)|x|^p (its C¹ band
-a x + b x|x| inside |x| < ε) and s = q̇ − q̇r:
+a x + b x|x| inside |x| < ε) and s = q̇ − q̇r::
 
-    q̇r = q̇_d − α q̃ − Λ φ(q̃),     q̈r = q̈_d − α q̃̇ − Λ φ'(q̃) q̃̇        (:func:`surface`, φ: :func:`power`)
-    τ   = Y (θ − ρ Y_cᵀs / max(‖Y_cᵀs‖, δ)) − K sig(s)^r − K_l s          (:func:`robust_model`,
-                                                                          :func:`reaching`, :func:`torque`)
+    q̇r = q̇_d − α q̃ − Λ φ(q̃),     q̈r = q̈_d − α q̃̇ − Λ φ'(q̃) q̃̇
+    τ   = Y (θ − ρ Y_cᵀs / max(‖Y_cᵀs‖, δ)) − K sig(s)^r − K_l s
 
+(the surface: ``surface``, φ: ``power``; the torque: ``robust_model``, ``reaching``, ``torque``)
 with Y = Y(q, q̇, q̇r, q̈r) the executor's regressor (n, m), Y_c its robust columns (``mask``
 1 on them, 0 elsewhere), θ the nominal parameters θ0 (or the adaptive law's estimate θ̂).
 Each function is generic in n and m and exists compiled twice (:mod:`._jit`): the single-run
