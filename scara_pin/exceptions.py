@@ -147,10 +147,12 @@ class URDFLimitError(URDFError):
     """A URDF is larger or deeper than scara-pin loads (see :mod:`scara_pin.model.urdf_check`).
 
     The limits stay well below where Pinocchio's recursive URDF parser overflows the stack and
-    crashes the process (near 3,700 links in a chain with an 8 MB stack).
+    crashes the process (near 3,700 links in a chain with an 8 MB stack), and where a
+    ``pin.Data`` of the model no longer fits in memory.
 
     Attributes:
-        quantity: what was counted: ``"bytes"``, ``"links"``, ``"joints"`` or ``"depth"``.
+        quantity: what was counted: ``"bytes"``, ``"XML nesting"``, ``"links"``, ``"joints"``,
+            ``"depth"`` or ``"degrees of freedom"``.
         count: how many the file has (for ``"depth"``: at least this many).
         limit: the largest number allowed.
     """

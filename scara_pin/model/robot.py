@@ -2,9 +2,11 @@
 
 :func:`load_urdf` loads any URDF into a :class:`Robot` (also those of example-robot-data, see
 :func:`load_example_robot`); the SCARA of the paper is :func:`scara_pin.model.scara.load_scara`.
-Each file is parsed twice: by yourdfpy, to check it (:mod:`scara_pin.model.urdf_check`:
-structure and physical consistency, with errors naming the link), and by Pinocchio, to build
-the model.
+Each file is read once and checked (:mod:`scara_pin.model.urdf_check`: the document as
+Pinocchio's parser sees it, limits, structure and physical consistency, with errors naming the
+link); Pinocchio then builds the model from that checked document, not from the file, in a
+thread of its own with :data:`PARSER_STACK_BYTES` of stack (its parser recurses once per level
+of the tree, so the caller's thread stack, however small, does not bound the depth it loads).
 """
 
 from __future__ import annotations
@@ -21,10 +23,17 @@ import pinocchio as pin
 
 from .._optional import require
 from .._validation import as_vector
-from ..exceptions import InvalidInputError, URDFError, URDFMasslessBodyError
-from .urdf_check import check_urdf, check_urdf_limits
+from ..exceptions import InvalidInputError, URDFError, URDFLimitError, URDFMasslessBodyError
+from .urdf_check import MAX_DOF, checked_xml
 
 log = logging.getLogger(__name__)
+
+#: Stack of the thread in which Pinocchio parses a URDF [bytes]. Its parser recurses once per
+#: level of the tree, about 2.2 kB a level (a 1 MB thread crashed near 500 levels), so the
+#: :data:`~scara_pin.model.urdf_check.MAX_DEPTH` levels allowed need about 0.6 MB: 8 MB holds
+#: them 14 times over, whatever stack the calling thread has.
+PARSER_STACK_BYTES = 8 * 1024 * 1024
+_STACK_LOCK = threading.Lock()  # threading.stack_size is process-wide: set, start, restore
 
 
 #: A function of a :class:`Robot` giving its nominal parameters by name (see ``Robot.parameters``).
@@ -153,9 +162,11 @@ def load_urdf(
 ) -> Robot:
     """Load a URDF into a :class:`Robot`.
 
-    The file's size, depth and tree structure are always checked first (so that Pinocchio's
-    parser cannot crash the process: :mod:`scara_pin.model.urdf_check`); ``check`` adds the
-    rest of :func:`~scara_pin.model.urdf_check.check_urdf`.
+    The file is always read as Pinocchio's parser reads it (namespaces, entities, includes) and
+    its size, depth and tree structure checked (:func:`~scara_pin.model.urdf_check.check_urdf_limits`);
+    ``check`` adds the rest of :func:`~scara_pin.model.urdf_check.check_urdf`. Pinocchio then
+    builds the model from that checked document, in a thread with :data:`PARSER_STACK_BYTES` of
+    stack: nothing that passes the check can crash the process, from any thread.
 
     Args:
         path: the URDF file.
@@ -185,20 +196,91 @@ def load_urdf(
     """
     if not isinstance(path, str | os.PathLike):
         raise InvalidInputError("path", path, "a path (str or os.PathLike) to a URDF file")
-    if check:
-        check_urdf(path, mimic=mimic)
-    else:
-        check_urdf_limits(path, mimic=mimic)
+    model = build_model(path, check=check, floating_base=floating_base, mimic=mimic)
     source = os.fspath(path)
-    try:
-        if floating_base:
-            model = pin.buildModelFromUrdf(source, pin.JointModelFreeFlyer(), mimic=mimic)
-        else:
-            model = pin.buildModelFromUrdf(source, mimic=mimic)
-    except (RuntimeError, ValueError) as exc:
-        raise URDFError(source, None, f"Pinocchio cannot build a model from it: {exc}") from None
     _check_body_masses(model, source)
     return finish_robot(model, source, tool_frame, package_dirs, armature, name, parameters_fn)
+
+
+def build_model(
+    path: str | os.PathLike[str] | None = None,
+    *,
+    xml: str | None = None,
+    check: bool = True,
+    floating_base: bool = False,
+    mimic: bool = False,
+) -> pin.Model:
+    """Check a URDF and build its Pinocchio model from the checked document (module docstring).
+
+    What :func:`load_urdf` (a file) and :func:`~scara_pin.model.scara.load_scara_from_xml`
+    (a text) build on: :func:`~scara_pin.model.urdf_check.checked_xml`, then
+    ``pin.buildModelFromXML`` of its result in a thread with :data:`PARSER_STACK_BYTES` of stack.
+
+    Args:
+        path: the URDF file. Exactly one of ``path`` and ``xml`` is given.
+        xml: the URDF text.
+        check: every check of :func:`~scara_pin.model.urdf_check.check_urdf`; False for those
+            of :func:`~scara_pin.model.urdf_check.check_urdf_limits` (parsing, limits, tree).
+        floating_base: add a free-flyer root joint.
+        mimic: load ``<mimic>`` joints as Pinocchio's mimic joints.
+
+    Returns:
+        The model, with at most :data:`~scara_pin.model.urdf_check.MAX_DOF` degrees of freedom
+        and no ``pin.Data`` made yet (body masses not checked here: :func:`load_urdf` does).
+
+    Raises:
+        URDFLimitError: more than :data:`~scara_pin.model.urdf_check.MAX_DOF` degrees of freedom.
+        URDFError, InvalidInputError: as :func:`~scara_pin.model.urdf_check.check_urdf`, or
+            Pinocchio refuses the checked document (the message gives its reason).
+    """
+    text = checked_xml(path, xml=xml, mimic=mimic, full=check)
+    source = "<string>" if path is None else os.fspath(path)
+    args = (text, pin.JointModelFreeFlyer()) if floating_base else (text,)
+    try:
+        model = _with_parser_stack(lambda: pin.buildModelFromXML(*args, mimic=mimic))
+    except (RuntimeError, ValueError) as exc:
+        raise URDFError(source, None, f"Pinocchio cannot build a model from it: {exc}") from None
+    if model.nv > MAX_DOF:
+        raise URDFLimitError(
+            source,
+            "degrees of freedom",
+            model.nv,
+            MAX_DOF,
+            f"a pin.Data of the model would take about 64·nv³ = {64 * model.nv**3 / 1e9:.3g} GB",
+        )
+    return model
+
+
+def _with_parser_stack(build: Callable[[], pin.Model]) -> pin.Model:
+    """``build()`` run in a new thread with :data:`PARSER_STACK_BYTES` of stack; its result or its error.
+
+    Python sets a thread's stack size only process-wide (:func:`threading.stack_size`), so it
+    is set, the thread started and the old size restored under a lock. Where the platform
+    cannot set it, ``build`` runs in the calling thread (the depth limit
+    :data:`~scara_pin.model.urdf_check.MAX_DEPTH` then needs about 0.6 MB of its stack).
+    """
+    box: dict[str, object] = {}
+
+    def run() -> None:
+        try:
+            box["model"] = build()
+        except BaseException as exc:  # handed to the caller's thread below
+            box["error"] = exc
+
+    with _STACK_LOCK:
+        try:
+            old = threading.stack_size(PARSER_STACK_BYTES)
+        except (ValueError, RuntimeError):  # pragma: no cover - a platform without the setting
+            return build()
+        try:
+            thread = threading.Thread(target=run, name="scara-pin-urdf-parser", daemon=True)
+            thread.start()
+        finally:
+            threading.stack_size(old)
+    thread.join()
+    if "error" in box:
+        raise box["error"]  # type: ignore[misc]
+    return box["model"]  # type: ignore[return-value]
 
 
 def _check_body_masses(model: pin.Model, source: str) -> None:

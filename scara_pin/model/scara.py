@@ -21,9 +21,8 @@ from .. import _json as strict_json
 from ..exceptions import NotAScaraError
 from .dynamics import gravity, mass_matrix
 from .parameters import TABLE1, group_base_parameters, scara_link_inertias
-from .robot import Robot, finish_robot, load_urdf
+from .robot import Robot, build_model, finish_robot, load_urdf
 from .scara_urdf import REAL_URDF_NAME, packaged_urdf_path
-from .urdf_check import check_urdf
 
 log = logging.getLogger(__name__)
 
@@ -88,8 +87,7 @@ def load_scara_from_xml(xml: str, *, armature: Sequence[float] | np.ndarray | No
         URDFError: the text is malformed (see :func:`~scara_pin.model.urdf_check.check_urdf`).
         NotAScaraError: the URDF describes another robot.
     """
-    check_urdf(xml=xml)
-    model = pin.buildModelFromXML(xml)
+    model = build_model(xml=xml)  # built from the checked document, as load_urdf does
     return _as_scara(model, "<string>", armature)
 
 

@@ -3,18 +3,56 @@
 Limits
 ------
 A file is refused, with a :class:`~scara_pin.exceptions.URDFLimitError`, before Pinocchio or
-yourdfpy sees it, when it has more than :data:`MAX_FILE_BYTES` bytes, :data:`MAX_LINKS` links,
-:data:`MAX_JOINTS` joints, or a chain deeper than :data:`MAX_DEPTH` joints from the root.
+yourdfpy sees it, when it has more than :data:`MAX_FILE_BYTES` bytes, :data:`MAX_XML_DEPTH`
+levels of XML nesting, :data:`MAX_LINKS` links, :data:`MAX_JOINTS` joints, or a chain deeper
+than :data:`MAX_DEPTH` joints from the root; a model with more than :data:`MAX_DOF` degrees of
+freedom is refused before its first ``pin.Data``.
 
 - Depth: Pinocchio's URDF parser (urdfdom, then Pinocchio's tree walk) recurses once per link
   along a chain, about 2.2 kB of C stack a level. A chain of 3,500 links loads and one of
   3,800 crashes the whole process (a segmentation fault, no Python exception) with the 8 MB
   stack of Linux's main thread; in a thread with a 1 MB stack the crash comes near 500 links,
   with 2 MB near 950. 256 stays below all three, and above any real robot (a humanoid is about
-  15 joints deep, a 100-segment snake 100).
+  15 joints deep, a 100-segment snake 100). The caller's stack does not matter:
+  :func:`~scara_pin.model.robot.load_urdf` runs Pinocchio's parser in a thread of its own with
+  :data:`~scara_pin.model.robot.PARSER_STACK_BYTES` (8 MB) of stack, so 256 levels load even
+  from a thread with 256 kB (Pinocchio alone crashes on them with 512 kB).
 - Count: the recursion follows depth, not count (a 20,000-link star loads), so the count
   bounds time and memory only: 5,000 links take about 0.5 s to check and load.
-- Size: 50 MB bounds what lxml reads into memory before anything is counted.
+- Degrees of freedom: :func:`~scara_pin.model.robot.load_urdf` refuses a model with more than
+  :data:`MAX_DOF` (nv, a free-flyer base counted) once Pinocchio has built it, before any
+  ``pin.Data`` exists: a Data holds second-order derivative tensors of nv³ entries, about
+  64·nv³ bytes (measured: 140 MB at nv = 128, 1.1 GB at 256, 21 GB at 700), one per thread
+  that uses the robot. A 4,999-link star of revolute joints passed every other limit and
+  then failed with a MemoryError (or worse, the kernel's OOM killer) at its first Data.
+- Size: 50 MB bounds what lxml reads into memory before anything is counted (a comment or a
+  text of any length under it is read: lxml's own 10 MB limit on one text is lifted).
+
+Parsing: what Pinocchio's parser sees
+-------------------------------------
+Pinocchio reads a URDF through urdfdom, which parses it with TinyXML2 and looks its elements up
+by name (``FirstChildElement("link")``, ``Attribute("name")``). TinyXML2 knows no XML
+namespaces, no DTD and no entities but the five predefined ones and character references, reads
+UTF-8 only, keeps tabs and newlines inside attribute values, and nests at most 500 elements.
+lxml, which the check uses, resolves namespaces, expands a DTD's entities and turns those tabs
+into spaces: a file can spell itself so that the two see different robots (an element under a
+default namespace, ``<link xmlns="urn:x">``, was invisible to the check and read by Pinocchio).
+So the check first builds the document TinyXML2 sees, or refuses the file:
+
+- an element whose name carries a prefix (``<x:link>``) is invisible to urdfdom, which asks for
+  unprefixed names only: it is dropped with everything inside it, as are prefixed attributes;
+- an unprefixed element is read by its local name, whatever default namespace it is in
+  (``<robot xmlns="…">`` is a robot, as Pinocchio reads it);
+- refused (:class:`~scara_pin.exceptions.URDFError`): a ``<!DOCTYPE>`` (a DTD and its
+  entities), bytes that are not UTF-8, an XInclude or xacro element (includes and macros
+  Pinocchio would not expand: run xacro first), a literal tab, newline or carriage return
+  inside an attribute value (TinyXML2 keeps it where XML makes it a space, so a name could
+  match in one parser and not in the other); an XML nesting deeper than :data:`MAX_XML_DEPTH`
+  (:class:`~scara_pin.exceptions.URDFLimitError`).
+
+Every check below runs on that document, and :func:`~scara_pin.model.robot.load_urdf` gives
+Pinocchio that same document (:func:`checked_xml`), not the file: the model is built from
+exactly what was checked, in every spelling.
 
 Structure
 ---------
@@ -41,6 +79,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -70,9 +109,30 @@ MAX_FILE_BYTES = 50 * 1024 * 1024
 MAX_LINKS = 5000
 #: Most ``<joint>`` elements in a URDF.
 MAX_JOINTS = 5000
+#: Most degrees of freedom (nv) of a loaded model: a ``pin.Data`` takes about 64·nv³ bytes
+#: (140 MB at 128; see the module docstring), checked by load_urdf on the built model.
+MAX_DOF = 128
 #: Most joints from the root to any link. Pinocchio's parser recurses once per level and
 #: crashes the process near 3,700 levels (8 MB stack) or 500 (1 MB thread stack).
 MAX_DEPTH = 256
+
+#: Deepest nesting of XML elements (a URDF needs about 6: robot, link, visual, geometry,
+#: mesh). TinyXML2 recurses once per level while parsing and stops at 500.
+MAX_XML_DEPTH = 64
+
+#: Namespaces of includes and macros that Pinocchio's parser does not expand (refused).
+_INCLUDE_NAMESPACES = {
+    "http://www.w3.org/2001/XInclude": "an XInclude <include>",
+    "http://www.w3.org/2003/XInclude": "an XInclude <include>",
+    "http://www.ros.org/wiki/xacro": "a xacro element (macros and includes: run xacro first)",
+    "http://ros.org/wiki/xacro": "a xacro element (macros and includes: run xacro first)",
+}
+#: Markup in a well-formed document without a DTD: comments, CDATA, processing instructions,
+#: start tags (with their attribute values, quoted) and end tags. Text holds no "<".
+_MARKUP = re.compile(
+    r"<!--.*?-->|<!\[CDATA\[.*?\]\]>|<\?.*?\?>|</[^>]*>|<([^>\"']*(?:(?:\"[^\"]*\"|'[^']*')[^>\"']*)*)>", re.S
+)
+_QUOTED = re.compile(r"\"[^\"]*\"|'[^']*'")
 
 _DEPTH_REASON = (
     "Pinocchio's URDF parser recurses once per level of the tree and crashes the process "
@@ -110,16 +170,17 @@ def check_urdf(
 ) -> yourdfpy.URDF:
     """Parse a URDF with yourdfpy and check it; return the ``yourdfpy.URDF``.
 
-    Checks, in order (module docstring): size and depth limits; well-formed XML with a
-    ``<robot>``; the joints form one tree (unique names, defined links, one parent per link,
-    no joint from a link to itself, one root, every link reachable); no ``<mimic>`` (with
-    ``mimic``: none naming a missing joint); joint axes
-    non-zero; revolute and prismatic joints have limits with lower ≤ upper and non-negative
-    velocity and effort; every ``<inertial>`` has a ``<mass>`` and an ``<inertia>`` and is
-    massless (mass 0 and inertia 0, a frame link) or has mass > 0 and an inertia at the centre
-    of mass that is positive definite and obeys the triangle inequality; every body moved by
-    a joint that is not fixed (its link and the links fixed to it) has mass > 0. Linear in the
-    number of links.
+    Checks, in order (module docstring): size limit, UTF-8, no DTD; well-formed XML; the
+    document as Pinocchio's parser sees it (namespaces, literal whitespace in attributes,
+    includes, XML nesting), with a ``<robot>`` root; link, joint and depth limits; the joints
+    form one tree (unique names, defined links, one parent per link, no joint from a link to
+    itself, one root, every link reachable); no ``<mimic>`` (with ``mimic``: none naming a
+    missing joint); joint axes non-zero; revolute and prismatic joints have limits with
+    lower ≤ upper and non-negative velocity and effort; every ``<inertial>`` has a ``<mass>``
+    and an ``<inertia>`` and is massless (mass 0 and inertia 0, a frame link) or has mass > 0
+    and an inertia at the centre of mass that is positive definite and obeys the triangle
+    inequality; every body moved by a joint that is not fixed (its link and the links fixed to
+    it) has mass > 0. Linear in the size of the file.
 
     Args:
         path: the file. Exactly one of ``path`` and ``xml`` is given.
@@ -128,25 +189,79 @@ def check_urdf(
             Pinocchio's mimic joints, see the module docstring).
 
     Returns:
-        The parsed ``yourdfpy.URDF`` (no scene graph, no meshes loaded).
+        The parsed ``yourdfpy.URDF`` (no scene graph, no meshes loaded) of the document
+        Pinocchio's parser sees.
 
     Raises:
-        InvalidInputError: ``path`` is not a path to an existing file, ``xml`` is not text.
-        URDFLimitError: the file is larger or deeper than the limits (module docstring).
+        InvalidInputError: ``path`` is not a path to an existing, readable file, ``xml`` is not
+            text UTF-8 can encode.
+        URDFLimitError: the file is larger, wider or deeper than the limits (module docstring).
         URDFLoopError: the joints do not form one tree.
         URDFMimicError: a ``<mimic>`` joint (without ``mimic``), or one naming a missing joint.
         URDFMasslessBodyError: a moving body without mass.
-        URDFError: malformed file; the message names the link or joint and the fault.
+        URDFError: malformed file, or one the two parsers would read differently; the message
+            names the link, joint or line and the fault.
         URDFInertialError: impossible inertial parameters of a link (both a URDFError and a
             PhysicalConsistencyError, see :mod:`scara_pin.exceptions`).
     """
-    import yourdfpy
+    return _checked(path, xml, mimic, full=True)[0]
+
+
+def check_urdf_limits(path: str | os.PathLike[str], *, mimic: bool = False) -> None:
+    """Only the parsing, the limits and the tree structure of :func:`check_urdf` (lxml, no yourdfpy).
+
+    What :func:`~scara_pin.model.robot.load_urdf` runs with ``check=False``: enough that
+    Pinocchio's parser cannot crash the process on the file's size, depth or spelling.
+
+    Args:
+        path: the URDF file.
+        mimic: accept ``<mimic>`` joints that name a joint of the file.
+
+    Raises:
+        InvalidInputError, URDFLimitError, URDFLoopError, URDFMimicError, URDFError: as
+            :func:`check_urdf`.
+    """
+    _checked(path, None, mimic, full=False)
+
+
+def checked_xml(
+    path: str | os.PathLike[str] | None = None, *, xml: str | None = None, mimic: bool = False, full: bool = True
+) -> str:
+    """The checked document of a URDF, as the text to give Pinocchio's parser.
+
+    :func:`check_urdf` (``full``) or :func:`check_urdf_limits`, then the document as
+    TinyXML2 sees it (module docstring), serialised: no namespace, no prefixed element, no
+    comment or text, every attribute value escaped. Pinocchio builds from it exactly the tree
+    that was checked.
+
+    Args:
+        path: the URDF file. Exactly one of ``path`` and ``xml`` is given.
+        xml: the URDF text.
+        mimic: accept ``<mimic>`` joints that name a joint of the file.
+        full: all the checks of :func:`check_urdf`; False for those of :func:`check_urdf_limits`.
+
+    Returns:
+        The XML text (a ``<robot>`` document).
+
+    Raises:
+        As :func:`check_urdf`.
+    """
+    return _checked(path, xml, mimic, full=full)[1]
+
+
+def _checked(path: object, xml: object, mimic: bool, *, full: bool) -> tuple[yourdfpy.URDF | None, str]:
+    """(the yourdfpy URDF or None, the checked document's text) of a file or a text."""
     from lxml import etree
 
     source, root = _read(path, xml)
     tree = _check_tree(source, root, mimic)
+    text = etree.tostring(root, encoding="unicode")
+    if not full:
+        return None, text
+    import yourdfpy
+
     try:
-        data = io.BytesIO(etree.tostring(root))
+        data = io.BytesIO(text.encode("utf-8"))
         urdf = yourdfpy.URDF.load(data, build_scene_graph=False, build_collision_scene_graph=False, load_meshes=False)
     except Exception as exc:  # yourdfpy raises plain exceptions on bad attributes
         raise URDFError(source, None, f"yourdfpy cannot parse it: {type(exc).__name__}: {exc}") from None
@@ -157,63 +272,178 @@ def check_urdf(
     for link in robot.links:
         masses[link.name] = _check_inertial(source, link)
     _check_moving_bodies_have_mass(source, tree, masses)
-    return urdf
-
-
-def check_urdf_limits(path: str | os.PathLike[str], *, mimic: bool = False) -> None:
-    """Only the limits and the tree structure of :func:`check_urdf` (lxml, no yourdfpy).
-
-    What :func:`~scara_pin.model.robot.load_urdf` runs with ``check=False``: enough that
-    Pinocchio's parser cannot crash the process on the file's size or depth.
-
-    Args:
-        path: the URDF file.
-        mimic: accept ``<mimic>`` joints that name a joint of the file.
-
-    Raises:
-        InvalidInputError, URDFLimitError, URDFLoopError, URDFMimicError, URDFError: as
-            :func:`check_urdf`.
-    """
-    source, root = _read(path, None)
-    _check_tree(source, root, mimic)
+    return urdf, text
 
 
 def _read(path: object, xml: object) -> tuple[str, etree._Element]:
-    """(source, root element) of a file or a text, size-checked, with a ``<robot>`` root."""
+    """(source, root) of a file or a text: the document TinyXML2 sees (module docstring), a ``<robot>``."""
     from lxml import etree
 
-    if (path is None) == (xml is None):
-        raise InvalidInputError("path", path, "exactly one of path and xml")
-    if path is not None:
-        if not isinstance(path, str | os.PathLike):
-            raise InvalidInputError("path", path, "a path (str or os.PathLike) to a URDF file")
-        source = os.fspath(path)
-        if not isinstance(source, str) or not Path(source).is_file():
-            raise InvalidInputError("path", str(path), "an existing URDF file")
-        try:
-            size = os.stat(source).st_size
-        except OSError as exc:
-            raise InvalidInputError("path", source, "a readable URDF file", str(exc)) from None
-    else:
-        if not isinstance(xml, str):
-            raise InvalidInputError("xml", type(xml).__name__, "the URDF text, a str")
-        source = "<string>"
-        size = len(xml.encode())
-    if size > MAX_FILE_BYTES:
-        raise URDFLimitError(source, "bytes", size, MAX_FILE_BYTES, "the limit bounds what is read into memory")
+    source, raw = _raw_bytes(path, xml)
     try:
-        if xml is None:
-            doc = etree.parse(source)
-        else:
-            doc = etree.parse(io.BytesIO(xml.encode()))
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise URDFError(
+            source, None, f"not UTF-8 (byte {exc.start}): Pinocchio's parser (TinyXML2) reads UTF-8 only"
+        ) from None
+    if _has_doctype(text):
+        raise URDFError(
+            source,
+            None,
+            "a <!DOCTYPE> (a DTD, entities): Pinocchio's parser (TinyXML2) neither reads a DTD nor expands "
+            "its entities, so the two parsers would see different files; refused",
+        )
+    parser = etree.XMLParser(
+        encoding="utf-8",  # what TinyXML2 reads, whatever the declaration says
+        resolve_entities=False,
+        load_dtd=False,
+        no_network=True,
+        huge_tree=True,  # a text or comment over 10 MB, under MAX_FILE_BYTES, is read (nesting: MAX_XML_DEPTH)
+        remove_comments=True,
+        remove_pis=True,
+    )
+    try:
+        root = etree.fromstring(raw, parser)
     except etree.XMLSyntaxError as exc:
         raise URDFError(source, None, f"not well-formed XML: {exc}") from None
-    except OSError as exc:
-        raise InvalidInputError("path", source, "a readable URDF file", str(exc)) from None
-    root = doc.getroot()
-    if root.tag != "robot":
-        raise URDFError(source, None, f"the root element is <{root.tag}>, expected <robot>")
-    return source, root
+    _refuse_literal_whitespace_in_attributes(source, text)
+    normal = _as_tinyxml_sees_it(source, root)
+    if normal is None or normal.tag != "robot":
+        tag = root.tag if root.prefix is None else f"{root.prefix}:{etree.QName(root).localname}"
+        raise URDFError(source, None, f"the root element is <{tag}>, expected <robot>")
+    return source, normal
+
+
+def _raw_bytes(path: object, xml: object) -> tuple[str, bytes]:
+    """(source, the bytes) of a file or a text, at most MAX_FILE_BYTES of them."""
+    if (path is None) == (xml is None):
+        raise InvalidInputError("path", path, "exactly one of path and xml")
+    if xml is not None:
+        if not isinstance(xml, str):
+            raise InvalidInputError("xml", type(xml).__name__, "the URDF text, a str")
+        try:
+            raw = xml.encode("utf-8")
+        except UnicodeEncodeError as exc:
+            raise InvalidInputError(
+                "xml",
+                xml[max(0, exc.start - 20) : exc.end + 20],
+                "text that UTF-8 can encode",
+                f"{exc.reason} at index {exc.start}",
+            ) from None
+        if len(raw) > MAX_FILE_BYTES:
+            raise URDFLimitError(
+                "<string>", "bytes", len(raw), MAX_FILE_BYTES, "the limit bounds what is read into memory"
+            )
+        return "<string>", raw
+    if not isinstance(path, str | os.PathLike):
+        raise InvalidInputError("path", path, "a path (str or os.PathLike) to a URDF file")
+    source = os.fspath(path)
+    if not isinstance(source, str):
+        raise InvalidInputError("path", str(path), "a path as text (str), not bytes")
+    try:
+        is_file = Path(source).is_file()
+        if is_file:
+            size = os.stat(source).st_size
+            if size <= MAX_FILE_BYTES:
+                with open(source, "rb") as handle:
+                    raw = handle.read(MAX_FILE_BYTES + 1)  # a file growing meanwhile is still bounded
+    except (OSError, ValueError) as exc:  # a name too long, a NUL in it, no permission
+        raise InvalidInputError("path", source, "a readable URDF file", f"{type(exc).__name__}: {exc}") from None
+    if not is_file:
+        raise InvalidInputError("path", source, "an existing URDF file")
+    if size > MAX_FILE_BYTES:
+        raise URDFLimitError(source, "bytes", size, MAX_FILE_BYTES, "the limit bounds what is read into memory")
+    if len(raw) > MAX_FILE_BYTES:
+        raise URDFLimitError(source, "bytes", len(raw), MAX_FILE_BYTES, "the limit bounds what is read into memory")
+    return source, raw
+
+
+def _has_doctype(text: str) -> bool:
+    """Whether the prolog (before the root element) holds a ``<!DOCTYPE``; linear."""
+    i, n = (1 if text.startswith("\ufeff") else 0), len(text)
+    while i < n:
+        if text[i] in " \t\r\n":
+            i += 1
+        elif text.startswith("<?", i):
+            end = text.find("?>", i + 2)
+            i = n if end < 0 else end + 2
+        elif text.startswith("<!--", i):
+            end = text.find("-->", i + 4)
+            i = n if end < 0 else end + 3
+        else:
+            return text.startswith("<!DOCTYPE", i)
+    return False
+
+
+def _refuse_literal_whitespace_in_attributes(source: str, text: str) -> None:
+    """URDFError at the first attribute value holding a literal tab, newline or carriage return.
+
+    XML turns each into a space (lxml's view); TinyXML2 keeps them (Pinocchio's), so a link
+    name could match a joint's reference in one parser and not in the other. ``text`` is a
+    well-formed document without a DTD (lxml parsed it), so :data:`_MARKUP` splits it exactly.
+    """
+    for match in _MARKUP.finditer(text):
+        tag = match.group(1)
+        if not tag:
+            continue
+        for quoted in _QUOTED.finditer(tag):
+            if any(c in quoted.group() for c in "\t\n\r"):
+                line = len(text[: match.start() + quoted.start()].split("\n"))
+                raise URDFError(
+                    source,
+                    None,
+                    f"line {line}: an attribute value holds a literal tab, newline or carriage return, which XML "
+                    "reads as a space and Pinocchio's parser (TinyXML2) keeps; write a space (or &#9; &#10;)",
+                )
+
+
+def _as_tinyxml_sees_it(source: str, root: etree._Element) -> etree._Element | None:
+    """A copy of the document as TinyXML2 and urdfdom see it (module docstring), or None.
+
+    Elements with a prefix are left out with their content (urdfdom asks for unprefixed names),
+    unprefixed ones keep their local name and their unprefixed attributes; text is left out
+    (URDF is written in attributes). None when the root itself has a prefix.
+
+    Raises:
+        URDFLimitError: XML nesting deeper than :data:`MAX_XML_DEPTH`.
+        URDFError: an XInclude or xacro element.
+    """
+    from lxml import etree
+
+    copies: list[etree._Element | None] = []
+    top = None
+    for event, element in etree.iterwalk(root, events=("start", "end")):
+        if event == "end":
+            copies.pop()
+            continue
+        if len(copies) >= MAX_XML_DEPTH:
+            raise URDFLimitError(
+                source,
+                "XML nesting",
+                len(copies) + 1,
+                MAX_XML_DEPTH,
+                f"line {element.sourceline}; Pinocchio's XML parser (TinyXML2) recurses once per level",
+            )
+        name = etree.QName(element)
+        what = _INCLUDE_NAMESPACES.get(name.namespace or "")
+        if what is not None:
+            raise URDFError(
+                source, None, f"line {element.sourceline}: {what}, which Pinocchio's parser does not expand; refused"
+            )
+        parent = copies[-1] if copies else None
+        if element.prefix is not None or (copies and parent is None):
+            copies.append(None)  # invisible to urdfdom, and so is everything inside it
+            continue
+        attributes = {k: v for k, v in element.attrib.items() if not k.startswith("{")}
+        copy = (
+            etree.Element(name.localname, attributes)
+            if parent is None
+            else etree.SubElement(parent, name.localname, attributes)
+        )
+        copy.sourceline = element.sourceline
+        top = copy if top is None else top
+        copies.append(copy)
+    return top
 
 
 def _name(source: str, element: etree._Element, what: str) -> str:
