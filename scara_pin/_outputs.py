@@ -24,6 +24,11 @@ size, a file the manifest does not list, a temporary file left by an interrupted
 whose directory has a manifest must be listed in it, with its hash, and the run complete; a file
 in a directory without a manifest is a lone file, not an output directory, and is not checked.
 
+**Reading back.** Whatever is read back is untrusted: :func:`read_json` parses strict JSON of at
+most a given size and :data:`MAX_JSON_DEPTH` levels of nesting (checked by a scan before the
+parser, which recurses once per level: a 100,000-deep document raised RecursionError), and the
+manifest is read only up to :data:`MAX_MANIFEST_BYTES`; beyond either it is "unreadable".
+
 Strict JSON (:mod:`scara_pin._json`) throughout. ``scara-pin reproduce`` writes its directory
 through this module, ``scara-pin verify DIR`` calls :func:`verify`, and the later studies use
 the same manifest.
@@ -53,6 +58,13 @@ from .exceptions import InvalidInputError
 MANIFEST = "manifest.json"
 #: The manifest's format version (bumped when its keys change meaning).
 FORMAT = 1
+#: Largest ``manifest.json`` read back [bytes]: a run's manifest is a few hundred bytes a file
+#: (a 10,000-file study's is ≈ 1.5 MB); a larger one is reported unreadable, not parsed.
+MAX_MANIFEST_BYTES = 64 * 2**20
+#: Deepest nesting of a JSON document read back (a manifest is 4 levels plus its settings').
+MAX_JSON_DEPTH = 64
+#: Strings (skipped whole) and brackets of a JSON text, for the depth scan of :func:`read_json`.
+_JSON_TOKENS = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"|[\[\]{}]')
 #: A temporary file of :func:`scara_pin._io.atomic_open` (``.<name>.<random>.tmp``).
 _TEMPORARY = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")
 
@@ -105,6 +117,39 @@ def write_file(path: str | os.PathLike[str], data: bytes | str | Callable[[Binar
         return _io.write_with(path, writer)
     except OSError as exc:
         raise _destination_error(exc, path) from exc
+
+
+def read_json(text: str, *, max_bytes: int, max_depth: int = MAX_JSON_DEPTH) -> strict_json.JSONValue:
+    """Parse untrusted strict JSON: at most ``max_bytes`` (UTF-8) and ``max_depth`` levels deep.
+
+    The depth is found by a scan of the text's brackets (strings skipped) before
+    :func:`scara_pin._json.loads` sees it, so a deep document is refused without recursion.
+
+    Args:
+        text: the document.
+        max_bytes: the most bytes of its UTF-8 encoding.
+        max_depth: the most levels of nested arrays and objects.
+
+    Returns:
+        The parsed value.
+
+    Raises:
+        ValueError: ``text`` is larger or deeper than the bounds (the message says which), not
+            strict JSON, or not text UTF-8 can encode.
+    """
+    size = len(text.encode("utf-8"))  # a lone surrogate: UnicodeEncodeError, a ValueError
+    if size > max_bytes:
+        raise ValueError(f"{size} bytes of JSON, more than the bound {max_bytes}")
+    depth = 0
+    for token in _JSON_TOKENS.finditer(text):
+        c = token.group()
+        if c in "[{":
+            depth += 1
+            if depth > max_depth:
+                raise ValueError(f"JSON nested more than {max_depth} levels deep (the bound)")
+        elif c in "]}":
+            depth -= 1
+    return strict_json.loads(text)
 
 
 def _sha256(path: Path) -> str:
@@ -279,7 +324,9 @@ def _read_manifest(directory: Path) -> tuple[str, Mapping[str, object] | None, s
     if not path.is_file():
         return "missing", None, f"{path}: no manifest (not a scara-pin output directory, or a run that never started)"
     try:
-        data = strict_json.loads(path.read_text(encoding="utf-8"))
+        if path.stat().st_size > MAX_MANIFEST_BYTES:
+            raise ValueError(f"{path.stat().st_size} bytes, more than the bound {MAX_MANIFEST_BYTES}")
+        data = read_json(path.read_text(encoding="utf-8"), max_bytes=MAX_MANIFEST_BYTES)
     except (OSError, ValueError) as exc:
         return "unreadable", None, f"{path}: unreadable ({exc})"
     files = data.get("files") if isinstance(data, dict) else None

@@ -16,6 +16,8 @@ The tree says what went wrong::
     │   ├── UnreachableTargetError           … a target outside the workspace
     │   ├── SingularityError                 … a target at a singularity
     │   ├── NotAScaraError                   … a robot without the SCARA's structure
+    │   ├── ResultFileError                  … a saved result that save did not write
+    │   ├── RunLimitError                    … a run beyond a stated resource bound
     │   └── MeshError                        … a visual mesh that does not load
     │       └── UnsafeMeshError              … a mesh outside the robot's directories
     ├── URDFError (ValueError)               a URDF file is malformed
@@ -255,6 +257,48 @@ class UnreachableTargetError(InvalidInputError):
         self.bound = bound
         self.limit = limit
         super().__init__(argument, value, f"a reachable target ({bound} {limit:.6g})", detail)
+
+
+class ResultFileError(InvalidInputError):
+    """A file read as a saved result is not one :meth:`~scara_pin.sim.results.SimulationResult.save` wrote.
+
+    An :class:`InvalidInputError` of the argument ``path`` whose ``value`` is the file; the
+    message names the field (an array, ``_scalars``, ``meta``, a zip member) and the fault.
+
+    Attributes:
+        path: the file, as given.
+        field: the member or field at fault (``"q"``, ``"dt"``, ``"meta['dt']"``, ``"fine_t"``),
+            or None for the whole file.
+        fault: what is wrong, in words, with the values.
+    """
+
+    def __init__(self, path: str, field: str | None, fault: str) -> None:
+        self.path = path
+        self.field = field
+        self.fault = fault
+        super().__init__(
+            "path", path, "a .npz file written by SimulationResult.save", f"{field}: {fault}" if field else fault
+        )
+
+
+class RunLimitError(InvalidInputError):
+    """A run asks for more than a stated resource bound; refused before it starts.
+
+    The bounds are constants of :mod:`scara_pin.sim.simulator` (``MAX_TICKS``, ``MAX_SUBSTEPS``,
+    ``MAX_WORK``, ``MAX_OUTPUT_BYTES``; the delay is bounded by the run's own ticks).
+
+    Attributes:
+        quantity: what was counted, e.g. ``"ticks"``, ``"substeps"``, ``"work"`` (ticks ×
+            substeps × nv), ``"output bytes"``, ``"delay ticks"``.
+        count: how much the run asks for.
+        limit: the bound.
+    """
+
+    def __init__(self, argument: str, value: object, quantity: str, count: float, limit: float, detail: str) -> None:
+        self.quantity = quantity
+        self.count = count
+        self.limit = limit
+        super().__init__(argument, value, f"{quantity} at most {limit:.6g}", f"{quantity} {count:.6g}; {detail}")
 
 
 class SingularityError(InvalidInputError):
