@@ -58,6 +58,11 @@ def _short(value: object) -> str:
     return repr(value)
 
 
+def _count(x: float) -> str:
+    """A count or bound for a message: an integer in full, else 6 significant digits."""
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e18 else f"{x:.6g}"
+
+
 class ScaraPinError(Exception):
     """Base class of every error raised by scara-pin."""
 
@@ -298,7 +303,9 @@ class RunLimitError(InvalidInputError):
         self.quantity = quantity
         self.count = count
         self.limit = limit
-        super().__init__(argument, value, f"{quantity} at most {limit:.6g}", f"{quantity} {count:.6g}; {detail}")
+        super().__init__(
+            argument, value, f"{quantity} at most {_count(limit)}", f"{quantity} {_count(count)}; {detail}"
+        )
 
 
 class SingularityError(InvalidInputError):

@@ -42,6 +42,7 @@ from ..exceptions import InvalidInputError, SimulationDivergedError
 from ..model.robot import Robot
 from .dense import tool_positions
 from .results import SimulationResult
+from .simulator import check_run, periods
 
 #: Spring stiffness K per joint [N·m/rad ×3, N/m] (a choice: module docstring).
 DEFAULT_STIFFNESS = (1.0e5, 1.0e5, 1.0e5, 1.0e5)
@@ -102,11 +103,14 @@ def simulate_elastic(
         plant: the links (a Robot with nq = nv).
         controller: the law (it measures the links); reset first.
         reference: t [s] → ReferencePoint or (q_d, q̇_d, q̈_d), or an object with ``evaluate``.
-        duration: simulated time [s], a whole number of ``dt``.
+        duration: simulated time [s], a whole number of ``dt`` (at most
+            :data:`~scara_pin.sim.simulator.MAX_TICKS`).
         q0: the links' initial configuration (nv,) [rad | m].
         v0: the links' (and motors') initial velocity (nv,) [rad/s | m/s]; default 0.
         dt: the controller period [s].
-        fine: RK4 substeps a tick, each one a fine record point (≥ 1).
+        fine: RK4 substeps a tick, each one a fine record point (1 …
+            :data:`~scara_pin.sim.simulator.MAX_SUBSTEPS`); the run is bounded as
+            :func:`~scara_pin.sim.simulator.simulate`'s (:func:`~scara_pin.sim.simulator.check_run`).
         stiffness: K > 0, a scalar or (nv,) [N·m/rad | N/m].
         motor_inertia: B > 0, a scalar or (nv,) [kg·m² | kg].
         damping: D ≥ 0, a scalar or (nv,) [N·m·s/rad | N·s/m].
@@ -117,6 +121,7 @@ def simulate_elastic(
 
     Raises:
         InvalidInputError: a bad argument, named.
+        RunLimitError: a run beyond simulate's resource bounds, before it starts.
         SimulationDivergedError: a non-finite state or torque, or an error beyond ``max_error``.
     """
     model, data = plant.model, plant.data
@@ -129,9 +134,8 @@ def simulate_elastic(
         raise InvalidInputError("fine", fine, "an integer ≥ 1 (RK4 substeps a tick)")
     if not (math.isfinite(dt) and dt > 0):
         raise InvalidInputError("dt", dt, "a finite period > 0 [s]")
-    steps = round(duration / dt)
-    if not (math.isfinite(duration) and steps >= 1 and abs(steps * dt - duration) <= 1e-9 * duration):
-        raise InvalidInputError("duration", duration, f"a whole number ≥ 1 of dt = {dt:g} s")
+    steps = periods(duration, dt)
+    check_run(steps, fine, n, n, fine, duration=duration, substeps_argument="fine")  # simulate's bounds
     ref_fn = reference_function(reference)
     # a table of the ticks is evaluated between them through its source (as scara_pin.sim.dense does)
     fine_fn = reference_function(reference.source) if isinstance(reference, TabulatedReference) else ref_fn

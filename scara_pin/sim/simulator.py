@@ -24,6 +24,30 @@ The plant's position limits are checked at the end of every RK4 substep and afte
 under a policy chosen by ``joint_limits`` (:mod:`scara_pin.sim.limits`: stop with an error by
 default, a hard stop, or ignore them).
 
+Resource bounds
+---------------
+Every knob that sets how much a run computes or keeps is bounded, and a run beyond a bound is
+refused before anything is allocated or integrated, with a
+:class:`~scara_pin.exceptions.RunLimitError` naming the argument and the bound:
+
+- ticks: duration/dt ≤ :data:`MAX_TICKS`;
+- ``substeps`` ≤ :data:`MAX_SUBSTEPS` (a substep of dt/1000; 10⁷ substeps on a one-tick run
+  took over a minute);
+- work: ticks × substeps × nv ≤ :data:`MAX_WORK` (one unit is about 15 µs on the SCARA: the
+  largest run takes about an hour and a quarter);
+- output memory: the records the run keeps (the ticks, and with ``output_rate`` the fine record
+  and the RK4 nodes it is interpolated from; :func:`output_bytes`) ≤ :data:`MAX_OUTPUT_BYTES`,
+  what :meth:`~scara_pin.sim.results.SimulationResult.load` reads by default (the run's peak is
+  about twice its records, measured); ``output_rate="auto"`` records the ticks only rather than
+  exceed it (the reason in ``meta["fine"]``), an explicit rate is refused;
+- ``delay_ticks`` ≤ the run's ticks (a torque delayed beyond the run never acts; 10⁹ raised
+  SystemError from ``deque``);
+- ``meta``: :func:`~scara_pin.sim.results.check_meta` (a mapping of plain data strict JSON
+  holds, bounded in depth and size), refused at once rather than when the result is saved.
+
+:func:`check_run` is the same check for the other simulators
+(:func:`~scara_pin.sim.elastic.simulate_elastic`).
+
 Cost
 ----
 Arguments are validated once, on entry; the loop then runs on the fast core: Pinocchio's ABA
@@ -52,7 +76,7 @@ from numpy.typing import ArrayLike
 from .._validation import as_array, as_vector, is_finite_vector, real_array, real_scalar
 from ..control.controller import Controller, ReferencePoint
 from ..control.references import TabulatedReference, as_reference_point, reference_function
-from ..exceptions import InvalidInputError, ShapeError, SimulationDivergedError
+from ..exceptions import InvalidInputError, RunLimitError, ShapeError, SimulationDivergedError
 from ..model.dynamics import aba
 from ..model.friction import friction_meta, friction_torque, plant_friction
 from ..model.robot import Robot
@@ -61,7 +85,7 @@ from .actuators import TorqueLimit
 from .dense import fine_nodes, fine_steps, tool_positions, with_fine
 from .disturbances import MeasurementNoise, PositionKick, checked_disturbance, checked_kicks
 from .limits import JointLimits, check_start, position_limits
-from .results import SimulationResult
+from .results import MAX_LOAD_BYTES, SimulationResult, check_meta
 from .sensors import Encoder, measurement
 
 log = logging.getLogger(__name__)
@@ -72,6 +96,19 @@ DEFAULT_SUBSTEPS = 2
 #: Most controller ticks one run may record: each costs (3 nq + 6 nv + 7) float64 (≈ 350 bytes
 #: for the SCARA), so 1e7 ticks (2.8 hours at 1 ms) take ≈ 3.5 GB.
 MAX_TICKS = 10_000_000
+
+#: Most RK4 substeps a controller period (a substep of dt/1000; the reference runs of
+#: docs/controllers.md use 32, and RK4 at 1 ms is at rounding well before 1000).
+MAX_SUBSTEPS = 1000
+
+#: Most work one run may do: ticks × substeps × nv (about 15 µs a unit on the SCARA, measured:
+#: 3e8 units is about 75 minutes; the default 2 substeps allow the SCARA MAX_TICKS ticks).
+MAX_WORK = 300_000_000
+
+#: Most bytes the records of one run may take (:func:`output_bytes`): what
+#: :meth:`~scara_pin.sim.results.SimulationResult.load` reads by default. The run's peak is
+#: about twice this (measured with tracemalloc: 1.5 to 2.6 times).
+MAX_OUTPUT_BYTES = MAX_LOAD_BYTES
 
 #: Relative tolerance on ``duration`` being a whole number of periods ``dt``.
 GRID_TOLERANCE = 1e-9
@@ -105,12 +142,14 @@ def simulate(
         controller: a :class:`~scara_pin.control.Controller`; it is reset first.
         reference: t [s] → ReferencePoint or (q_d, q̇_d, q̈_d), or an object with ``evaluate(t)``.
         duration: simulated time [s], a whole number ≥ 1 of periods ``dt`` (within 1e-9
-            relative), at most :data:`MAX_TICKS` of them; N = duration/dt + 1 samples.
+            relative), at most :data:`MAX_TICKS` of them; N = duration/dt + 1 samples. With
+            ``substeps`` and the plant's nv it is bounded by :data:`MAX_WORK` and
+            :data:`MAX_OUTPUT_BYTES` (module docstring).
         q0: initial plant configuration, shape (nq,) [rad | m]; default the reference's q_d(0)
             (a perfect start).
         v0: initial plant velocity, shape (nv,) [rad/s | m/s]; default the reference's q̇_d(0).
         dt: controller sampling period [s] (zero-order hold).
-        substeps: RK4 steps of the plant per period (≥ 1).
+        substeps: RK4 steps of the plant per period, 1 … :data:`MAX_SUBSTEPS`.
         torque_disturbance: τ_d(t) [N·m | N] of Eq. (1), shape (nv,), subtracted from τ; called
             at every RK4 stage, its output checked (shape, finiteness) each time.
         kicks: position disturbances of the plant (:class:`~scara_pin.sim.disturbances.PositionKick`).
@@ -122,23 +161,31 @@ def simulate(
             (:class:`~scara_pin.sim.sensors.Encoder`), or None (the exact state).
         delay_ticks: periods d ≥ 0 between a measurement and its torque: τ_k acts over
             [t_{k+d}, t_{k+d+1}) (:mod:`scara_pin.sim.actuators`); ``tau`` records the applied one.
+            At most the run's ticks (duration/dt).
         max_error: bound on |q_i − q_d,i| [rad | m], scalar or (nv,), each > 0 (inf: no
             bound); beyond it the run stops.
         joint_limits: what to do at a joint beyond its URDF position limit (:class:`JointLimits`,
             module docstring); recorded in the result's ``meta``.
-        meta: plain data stored in the result.
+        meta: plain data stored in the result: a mapping that strict JSON holds, at most
+            :data:`~scara_pin.sim.results.MAX_META_DEPTH` deep and
+            :data:`~scara_pin.sim.results.MAX_META_BYTES` long
+            (:func:`~scara_pin.sim.results.check_meta`), or None.
         output_rate: the plant between the ticks, in the result's ``fine``
             (:mod:`scara_pin.sim.dense`): ``"auto"`` (default) 10 points a tick (10 kHz at
             dt = 1 ms; the ticks only, with the reason in ``meta["fine"]``, for a robot with
             nq ≠ nv or beyond 1e7 fine samples), a rate [Hz] that is a whole multiple m of 1/dt,
-            or None (the ticks only: the cheapest). The ticks are the same bits either way.
+            or None (the ticks only: the cheapest). The ticks are the same bits either way. The
+            records are bounded by :data:`MAX_OUTPUT_BYTES`: ``"auto"`` records the ticks only
+            beyond it, a rate is refused.
 
     Returns:
         A :class:`~scara_pin.sim.results.SimulationResult`.
 
     Raises:
         InvalidInputError: bad arguments (shapes, NaN, non-positive dt, a duration off the grid,
-            unknown joint, an initial state beyond the joint limits), each naming the argument.
+            unknown joint, an initial state beyond the joint limits, a meta strict JSON cannot
+            hold), each naming the argument.
+        RunLimitError: a run beyond a resource bound (module docstring), before it starts.
         SimulationDivergedError: non-finite state or torque, or an error beyond ``max_error``.
         JointLimitError: under :attr:`JointLimits.RAISE`, a joint beyond its position limit.
     """
@@ -149,9 +196,11 @@ def simulate(
     model, data = plant.model, plant.data
     nq, nv = model.nq, model.nv
     dt = _positive("dt", dt, "a finite number > 0 [s]")
-    n_steps = _ticks(duration, dt)
+    n_steps = periods(duration, dt)
     if not (isinstance(substeps, int | np.integer) and not isinstance(substeps, bool) and substeps >= 1):
         raise InvalidInputError("substeps", substeps, "an integer ≥ 1")
+    substeps = int(substeps)
+    user_meta = {} if meta is None else check_meta(meta)
     if not isinstance(joint_limits, JointLimits):
         raise InvalidInputError("joint_limits", joint_limits, "a JointLimits (RAISE, HARD_STOP or IGNORE)")
     if torque_disturbance is not None and not callable(torque_disturbance):
@@ -162,8 +211,17 @@ def simulate(
     v = ref0.v.copy() if v0 is None else as_vector("v0", real_array("v0", v0, f"a real array ({nv},)"), nv)
     bound = _max_error(max_error, nv)
     m, fine_note = fine_steps(output_rate, dt, n_steps, nq, nv)
+    has_sliding = getattr(controller, "sliding_variable", None) is not None
+    auto = isinstance(output_rate, str)  # fine_steps accepted "auto" only
+    if m is not None and auto and output_bytes(n_steps, nq, nv, substeps, m) > MAX_OUTPUT_BYTES:
+        m, fine_note = None, f"output_rate='auto' records the ticks only beyond {MAX_OUTPUT_BYTES} bytes of records"
+    check_run(n_steps, substeps, nq, nv, m, duration=duration, fine_argument="output_rate", fine_value=output_rate)
     limit = actuators.torque_limit(plant, torque_limit)
     delay = actuators.delay_ticks(delay_ticks)
+    if delay > n_steps:
+        raise RunLimitError(
+            "delay_ticks", delay_ticks, "delay ticks", delay, n_steps, "a torque delayed beyond the run never acts"
+        )
     line = actuators.DelayLine(delay) if delay else None
     stops = None if joint_limits is JointLimits.IGNORE else position_limits(model)
     if stops is not None:
@@ -183,7 +241,6 @@ def simulate(
         rec_qr, rec_vr, rec_ar = np.empty((n, nq)), np.empty((n, nv)), np.empty((n, nv))
     else:
         rec_qr, rec_vr, rec_ar = (arr.copy() for arr in table)
-    has_sliding = getattr(controller, "sliding_variable", None) is not None
     rec_s = np.empty((n, nv)) if has_sliding else None
     nodes_x, nodes_f = fine_nodes(m, n_steps, substeps, nq + nv)  # the RK4 nodes, for output_rate
     h = dt / substeps
@@ -305,7 +362,7 @@ def simulate(
     }
     if m is None:  # why there is no record between the ticks (results.SimulationResult.fine)
         info.update(output_rate=None, fine=fine_note)
-    info.update(meta or {})
+    info.update(user_meta)
     result = SimulationResult(
         t=ts,
         q=rec_q,
@@ -324,6 +381,94 @@ def simulate(
     return result if m is None else with_fine(result, plant, reference, (nodes_x, nodes_f), m, output_rate)
 
 
+def output_bytes(n_steps: int, nq: int, nv: int, substeps: int, m: int | None) -> int:
+    """The bytes of the records a run keeps: the ticks, and the fine record and its RK4 nodes.
+
+    Per tick: t, the state twice (the stacked record and q, q̇ apart), τ, the reference
+    (q_d, q̇_d, q̈_d), s, x and x_ref; with m fine points a tick, per fine sample the same but s
+    plus the interpolated state, and per tick the RK4 nodes (substeps + 1 states and
+    derivatives). float64 throughout.
+
+    Args:
+        n_steps: the run's periods (N − 1).
+        nq: the plant's configuration size.
+        nv: the plant's velocity size.
+        substeps: RK4 steps a period.
+        m: fine points a tick, or None (the ticks only).
+
+    Returns:
+        The number of bytes.
+    """
+    nx = nq + nv
+    tick_row = 1 + 2 * nx + nv + (nq + 2 * nv) + nv + 6
+    total = (n_steps + 1) * tick_row
+    if m is not None:
+        fine_row = 1 + 2 * nx + nv + (nq + 2 * nv) + 6
+        total += (n_steps * m + 1) * fine_row + 2 * n_steps * (substeps + 1) * nx
+    return 8 * total
+
+
+def check_run(
+    n_steps: int,
+    substeps: int,
+    nq: int,
+    nv: int,
+    m: int | None,
+    *,
+    duration: object,
+    substeps_argument: str = "substeps",
+    fine_argument: str | None = None,
+    fine_value: object = None,
+) -> None:
+    """Refuse a run beyond :data:`MAX_SUBSTEPS`, :data:`MAX_WORK` or :data:`MAX_OUTPUT_BYTES`.
+
+    The ticks (:data:`MAX_TICKS`) are checked with ``duration`` before this.
+
+    Args:
+        n_steps: the run's periods.
+        substeps: RK4 steps a period.
+        nq: the plant's configuration size.
+        nv: the plant's velocity size.
+        m: fine points a tick, or None.
+        duration: the caller's ``duration`` [s], for the messages.
+        substeps_argument: the caller's name for ``substeps`` (``"fine"`` in simulate_elastic).
+        fine_argument: the caller's name for ``m``'s argument (``"output_rate"``), to name it
+            when the fine record is what exceeds the memory bound.
+        fine_value: that argument's value, for the message.
+
+    Raises:
+        RunLimitError: naming the argument, the bound and how much the run asks for.
+    """
+    if substeps > MAX_SUBSTEPS:
+        raise RunLimitError(
+            substeps_argument, substeps, "substeps", substeps, MAX_SUBSTEPS, "RK4 steps a controller period"
+        )
+    work = n_steps * substeps * nv
+    if work > MAX_WORK:
+        raise RunLimitError(
+            f"duration, {substeps_argument}",
+            (duration, substeps),
+            "work",
+            work,
+            MAX_WORK,
+            f"ticks × substeps × nv = {n_steps} × {substeps} × {nv} (about 15 µs a unit on the SCARA)",
+        )
+    ticks_only = output_bytes(n_steps, nq, nv, substeps, None)
+    total = output_bytes(n_steps, nq, nv, substeps, m)
+    if total > MAX_OUTPUT_BYTES:
+        fine = m is not None and ticks_only <= MAX_OUTPUT_BYTES and fine_argument is not None
+        raise RunLimitError(
+            fine_argument if fine else "duration",
+            fine_value if fine else duration,
+            "output bytes",
+            total,
+            MAX_OUTPUT_BYTES,
+            f"the run's records ({n_steps + 1} ticks of nq = {nq}, nv = {nv}"
+            + (f", {n_steps * m + 1} fine samples and their RK4 nodes" if m is not None else "")
+            + "; the run's peak is about twice)",
+        )
+
+
 def _positive(name: str, value: object, expected: str) -> float:
     """A finite real > 0 (strings, bools, complex and arrays refused), or InvalidInputError."""
     x = real_scalar(name, value, expected)
@@ -332,16 +477,30 @@ def _positive(name: str, value: object, expected: str) -> float:
     return x
 
 
-def _ticks(duration: object, dt: float) -> int:
-    """The number of periods in ``duration``: a whole number ≥ 1 of ``dt``, ≤ MAX_TICKS."""
+def periods(duration: object, dt: float) -> int:
+    """The number of periods in ``duration``: a whole number ≥ 1 of ``dt``, at most :data:`MAX_TICKS`.
+
+    Args:
+        duration: the caller's ``duration`` [s].
+        dt: the checked period [s].
+
+    Returns:
+        duration/dt, rounded (within :data:`GRID_TOLERANCE` relative).
+
+    Raises:
+        InvalidInputError: ``duration`` is not a finite number > 0 or off the grid.
+        RunLimitError: more than :data:`MAX_TICKS` periods.
+    """
     duration = _positive("duration", duration, "a finite number > 0 [s]")
     periods = duration / dt
     if periods > MAX_TICKS:
-        raise InvalidInputError(
+        raise RunLimitError(
             "duration",
             duration,
-            f"at most {MAX_TICKS:.0e} periods of dt = {dt:g} s",
-            f"{periods:.3g} periods; every tick is recorded (≈ 350 bytes for the SCARA), 1e7 ticks ≈ 3.5 GB",
+            "ticks",
+            periods,
+            MAX_TICKS,
+            f"periods of dt = {dt:g} s; every tick is recorded (≈ 350 bytes for the SCARA), 1e7 ticks ≈ 3.5 GB",
         )
     n = round(periods)
     if n < 1 or abs(n * dt - duration) > GRID_TOLERANCE * duration:
