@@ -243,7 +243,7 @@ def test_inside_the_q2_limit_is_unreachable(scara, elbow, side):
     radius = 0.5 * (abs(d2 - d3) + r_min)
     with pytest.raises(UnreachableTargetError, match=f"q2 {side} limit") as err:
         inverse_kinematics(scara, _pose_at(scara, radius, heading=0.5), elbow=elbow)
-    assert f"inside the {r_min:.6g} m" in str(err.value)
+    assert f"inside the {r_min:.10g} m" in str(err.value)
 
 
 @pytest.mark.parametrize(("elbow", "side"), [("right", "upper"), ("left", "lower")])

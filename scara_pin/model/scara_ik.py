@@ -1,7 +1,12 @@
 """Analytic inverse kinematics of the SCARA, with the elbow branch and the singularity check.
 
 The geometry (d2, d3, the heights, the tool offset, the joint limits) is read from the model
-(:class:`ScaraKinematics`), so the inverse follows a modified URDF. Elbow branches:
+(:class:`ScaraKinematics`), so the inverse follows a modified URDF. A target exactly on a
+boundary of the workspace is reached: on a reach circle cos q2 = ±1 is allowed a relative
+slack of 1e-12, and a joint within :data:`LIMIT_SLACK` (relative, at least 1e-12 rad or m) of
+its limit is set onto it, so that the rounding of x² + y² or of atan2 does not refuse it (a
+target exactly on the circle the q2 limit leaves free was refused for 0.15 % of the
+headings: q2 came out one ulp beyond 2.6). Elbow branches:
 ``elbow="right"`` is q2 > 0 and ``elbow="left"`` is q2 < 0; near q2 = 0 (below
 :data:`~scara_pin.model.kinematics.ELBOW_SINGULARITY_THRESHOLD`) :func:`inverse_kinematics`
 warns with :class:`~scara_pin.exceptions.SingularityWarning`. Conventions:
@@ -23,6 +28,10 @@ from ..exceptions import InvalidInputError, SingularityError, SingularityWarning
 from .kinematics import _REACH_RTOL, ELBOW_SINGULARITY_THRESHOLD, Elbow, _elbow_sign, _rows
 from .robot import Robot
 from .scara import scara_geometry
+
+#: Relative slack on the joint limits (and at least 1e-12 rad or m): a joint this close beyond
+#: its limit is set onto it (rounding), one further is beyond it (module docstring).
+LIMIT_SLACK = 1e-12
 
 
 @dataclass(frozen=True)
@@ -133,7 +142,10 @@ class ScaraKinematics:
         q[:, 0] = _wrap(heading - elbow_offset)
         q[:, 2] = _wrap(phi_j - q[:, 0] - q[:, 1])
         q[:, 3] = poses[:, 2] - self.z0
-        bad = (np.abs(c2) > 1.0 + _REACH_RTOL) | np.any((q < self.lower) | (q > self.upper), axis=1)
+        lo, hi = np.array(self.lower), np.array(self.upper)
+        q = np.where((q < lo) & (q >= lo - _slack(lo)), lo, q)  # on a limit but for rounding: onto it
+        q = np.where((q > hi) & (q <= hi + _slack(hi)), hi, q)
+        bad = (np.abs(c2) > 1.0 + _REACH_RTOL) | np.any((q < lo) | (q > hi), axis=1)
         if np.any(bad):
             self._explain(poses, sign, q, np.sqrt(r2), c2, heading + elbow_offset, argument, times)
         return q
@@ -217,9 +229,16 @@ class ScaraKinematics:
             return None
         q2 = sign * math.acos(min(1.0, max(-1.0, c2)))
         q1 = _wrap_scalar(math.atan2(py, px) - math.atan2(d3 * math.sin(q2), d2 + d3 * math.cos(q2)))
-        q = (q1, q2, _wrap_scalar(phi_j - q1 - q2), z - self.z0)
-        if any(v < lo or v > hi for v, lo, hi in zip(q, self.lower, self.upper)):
-            return None
+        q = [q1, q2, _wrap_scalar(phi_j - q1 - q2), z - self.z0]
+        for i, (v, lo, hi) in enumerate(zip(q, self.lower, self.upper)):
+            if v < lo:
+                if v < lo - _slack(lo):
+                    return None
+                q[i] = lo  # on the limit but for rounding
+            elif v > hi:
+                if v > hi + _slack(hi):
+                    return None
+                q[i] = hi
         return np.array(q)
 
     def _explain(
@@ -249,12 +268,12 @@ class ScaraKinematics:
                 raise UnreachableTargetError(argument, poses[i], bound, limit, detail(i) + at)
 
         def radius(i: int) -> str:
-            return f"the axis of joint 3 would be {r[i]:.6g} m from the axis of joint 1"
+            return f"the axis of joint 3 would be {r[i]:.10g} m from the axis of joint 1"
 
         def inside(i: int) -> str:
             return (
-                f"needs q2 = {q2[i]:.6g} rad: radius {r[i]:.6g} m is inside the "
-                f"{self.inner_radius(hi[1] if sign > 0 else lo[1]):.6g} m that the q2 limit allows"
+                f"needs q2 = {q2[i]:.10g} rad: radius {r[i]:.10g} m is inside the "
+                f"{self.inner_radius(hi[1] if sign > 0 else lo[1]):.10g} m that the q2 limit allows"
             )
 
         def q1_detail(i: int) -> str:
@@ -277,6 +296,11 @@ class ScaraKinematics:
         fail(q4 < lo[3], "q4 lower limit", lo[3], q4_detail)
         fail(q4 > hi[3], "q4 upper limit", hi[3], q4_detail)
         raise AssertionError("unreachable: _explain found no failing check")  # pragma: no cover
+
+
+def _slack(limit: float | np.ndarray) -> float | np.ndarray:
+    """How far beyond ``limit`` [rad | m] a joint is still on it: :data:`LIMIT_SLACK` relative, ≥ 1e-12."""
+    return LIMIT_SLACK * np.maximum(1.0, np.abs(limit))
 
 
 def _wrap_scalar(angle: float) -> float:
