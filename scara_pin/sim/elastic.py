@@ -42,7 +42,7 @@ from ..exceptions import InvalidInputError, SimulationDivergedError
 from ..model.robot import Robot
 from .dense import tool_positions
 from .results import SimulationResult
-from .simulator import check_run, periods
+from .simulator import _ticks, check_run
 
 #: Spring stiffness K per joint [N·m/rad ×3, N/m] (a choice: module docstring).
 DEFAULT_STIFFNESS = (1.0e5, 1.0e5, 1.0e5, 1.0e5)
@@ -134,7 +134,7 @@ def simulate_elastic(
         raise InvalidInputError("fine", fine, "an integer ≥ 1 (RK4 substeps a tick)")
     if not (math.isfinite(dt) and dt > 0):
         raise InvalidInputError("dt", dt, "a finite period > 0 [s]")
-    steps = periods(duration, dt)
+    steps = _ticks(duration, dt)
     check_run(steps, fine, n, n, fine, duration=duration, substeps_argument="fine")  # simulate's bounds
     ref_fn = reference_function(reference)
     # a table of the ticks is evaluated between them through its source (as scara_pin.sim.dense does)

@@ -196,7 +196,7 @@ def simulate(
     model, data = plant.model, plant.data
     nq, nv = model.nq, model.nv
     dt = _positive("dt", dt, "a finite number > 0 [s]")
-    n_steps = periods(duration, dt)
+    n_steps = _ticks(duration, dt)
     if not (isinstance(substeps, int | np.integer) and not isinstance(substeps, bool) and substeps >= 1):
         raise InvalidInputError("substeps", substeps, "an integer ≥ 1")
     substeps = int(substeps)
@@ -477,7 +477,7 @@ def _positive(name: str, value: object, expected: str) -> float:
     return x
 
 
-def periods(duration: object, dt: float) -> int:
+def _ticks(duration: object, dt: float) -> int:
     """The number of periods in ``duration``: a whole number ≥ 1 of ``dt``, at most :data:`MAX_TICKS`.
 
     Args:
