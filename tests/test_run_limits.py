@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from scara_pin.control.controller import ReferencePoint
 from scara_pin.control.references import hold
 from scara_pin.exceptions import InvalidInputError, RunLimitError
+from scara_pin.model.dynamics import gravity
 from scara_pin.sim import simulator
 from scara_pin.sim.elastic import simulate_elastic
 from scara_pin.sim.results import SimulationResult
@@ -41,8 +42,6 @@ class Spy:
         self.calls += 1
 
     def compute(self, t, q, v, reference: ReferencePoint):
-        from scara_pin.model.dynamics import gravity
-
         return gravity(self.robot, q)
 
 

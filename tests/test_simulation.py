@@ -333,7 +333,7 @@ def test_non_finite_plant_state_stops_the_run(scara):
         (dict(duration=0.0105), r"^duration: expected a whole number ≥ 1 of periods dt = 0.001 s.*10.5"),
         (dict(duration=0.0), r"^duration: expected a finite number > 0 \[s\]"),
         # issue 13, item 10: duration=1e300 (a memory error, or a hang)
-        (dict(duration=1e300), r"^duration: expected ticks at most 10000000, got 1e\+300 .*periods of dt = 0.001 s.*3.5 GB"),
+        (dict(duration=1e300), r"^duration: expected ticks at most 10000000, got 1e\+300 .*dt = 0.001 s.*3.5 GB"),
         (dict(duration="1"), r"^duration: expected a finite number > 0 \[s\], got '1'"),
         (dict(dt=True), r"^dt: expected a finite number > 0 \[s\], got True"),
         (dict(dt=np.array([1e-3])), r"^dt: expected a finite number > 0"),

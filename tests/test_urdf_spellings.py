@@ -356,7 +356,9 @@ def _spell(element: str, spelling: str, i: int) -> str:
     return element
 
 
-@settings(max_examples=100, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=100, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(st.integers(2, 12).flatmap(lambda n: st.tuples(st.just(n), st.lists(SPELLINGS, min_size=2 * n, max_size=2 * n))))
 def test_on_any_spelling_the_check_and_pinocchio_read_the_same_robot(case):
     """Loaded in-process: the trees are a few levels deep, far from any crash.
