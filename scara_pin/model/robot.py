@@ -24,7 +24,7 @@ import pinocchio as pin
 from .._optional import require
 from .._validation import as_vector
 from ..exceptions import InvalidInputError, URDFError, URDFLimitError, URDFMasslessBodyError
-from .urdf_check import MAX_DOF, checked_xml
+from .urdf_check import MAX_DOF, _dof_reason, checked_xml
 
 log = logging.getLogger(__name__)
 
@@ -233,21 +233,15 @@ def build_model(
         URDFError, InvalidInputError: as :func:`~scara_pin.model.urdf_check.check_urdf`, or
             Pinocchio refuses the checked document (the message gives its reason).
     """
-    text = checked_xml(path, xml=xml, mimic=mimic, full=check)
+    text = checked_xml(path, xml=xml, mimic=mimic, full=check, floating_base=floating_base)
     source = "<string>" if path is None else os.fspath(path)
     args = (text, pin.JointModelFreeFlyer()) if floating_base else (text,)
     try:
         model = _with_parser_stack(lambda: pin.buildModelFromXML(*args, mimic=mimic))
     except (RuntimeError, ValueError) as exc:
         raise URDFError(source, None, f"Pinocchio cannot build a model from it: {exc}") from None
-    if model.nv > MAX_DOF:
-        raise URDFLimitError(
-            source,
-            "degrees of freedom",
-            model.nv,
-            MAX_DOF,
-            f"a pin.Data of the model would take about 64·nv³ = {64 * model.nv**3 / 1e9:.3g} GB",
-        )
+    if model.nv > MAX_DOF:  # counted from the joint types above; the model's own nv decides
+        raise URDFLimitError(source, "degrees of freedom", model.nv, MAX_DOF, _dof_reason(model.nv))
     return model
 
 

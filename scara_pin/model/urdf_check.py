@@ -133,12 +133,19 @@ _MARKUP = re.compile(
     r"<!--.*?-->|<!\[CDATA\[.*?\]\]>|<\?.*?\?>|</[^>]*>|<([^>\"']*(?:(?:\"[^\"]*\"|'[^']*')[^>\"']*)*)>", re.S
 )
 _QUOTED = re.compile(r"\"[^\"]*\"|'[^']*'")
+#: A quoted value after "=" holding a tab, newline or carriage return: every attribute value is
+#: one (XML's Eq is S? "=" S?), so a text without a match has none (the exact scan is skipped).
+_WHITESPACE_HINT = re.compile(r"=\s*(?:\"[^\"]*[\t\n\r]|'[^']*[\t\n\r])")
 
 _DEPTH_REASON = (
     "Pinocchio's URDF parser recurses once per level of the tree and crashes the process "
     "near 3,700 levels with an 8 MB stack, near 500 in a thread with a 1 MB stack"
 )
 _COUNT_REASON = "the limit bounds the time and memory of checking and loading a URDF"
+
+
+def _dof_reason(nv: int) -> str:
+    return f"a pin.Data of the model would take about 64·nv³ = {64 * nv**3 / 1e9:.3g} GB"
 
 
 @dataclass(frozen=True)
@@ -151,11 +158,12 @@ class _Joint:
 
 @dataclass(frozen=True)
 class _Tree:
-    """The checked tree: its root, each link's parent joint, each link's child joints."""
+    """The checked tree: its root, each link's parent joint, each link's child joints, its nv."""
 
     root: str
     parent_joint: dict[str, _Joint]
     child_joints: dict[str, list[_Joint]]
+    dof: int
 
     def breadth_first(self) -> Iterator[str]:
         """The links, the root first, each after its parent."""
@@ -225,36 +233,50 @@ def check_urdf_limits(path: str | os.PathLike[str], *, mimic: bool = False) -> N
 
 
 def checked_xml(
-    path: str | os.PathLike[str] | None = None, *, xml: str | None = None, mimic: bool = False, full: bool = True
+    path: str | os.PathLike[str] | None = None,
+    *,
+    xml: str | None = None,
+    mimic: bool = False,
+    full: bool = True,
+    floating_base: bool = False,
 ) -> str:
     """The checked document of a URDF, as the text to give Pinocchio's parser.
 
     :func:`check_urdf` (``full``) or :func:`check_urdf_limits`, then the document as
     TinyXML2 sees it (module docstring), serialised: no namespace, no prefixed element, no
-    comment or text, every attribute value escaped. Pinocchio builds from it exactly the tree
-    that was checked.
+    comment, every attribute value escaped. Pinocchio builds from it exactly the tree
+    that was checked. The loader's limit :data:`MAX_DOF` is checked here too, on the degrees of
+    freedom the joints' types give (before Pinocchio builds a model of thousands of joints only
+    for it to be refused).
 
     Args:
         path: the URDF file. Exactly one of ``path`` and ``xml`` is given.
         xml: the URDF text.
         mimic: accept ``<mimic>`` joints that name a joint of the file.
         full: all the checks of :func:`check_urdf`; False for those of :func:`check_urdf_limits`.
+        floating_base: a free-flyer root joint will be added (6 more degrees of freedom).
 
     Returns:
         The XML text (a ``<robot>`` document).
 
     Raises:
-        As :func:`check_urdf`.
+        URDFLimitError: also for more than :data:`MAX_DOF` degrees of freedom.
+        URDFError, InvalidInputError: as :func:`check_urdf`.
     """
-    return _checked(path, xml, mimic, full=full)[1]
+    return _checked(path, xml, mimic, full=full, base_dof=6 if floating_base else 0)[1]
 
 
-def _checked(path: object, xml: object, mimic: bool, *, full: bool) -> tuple[yourdfpy.URDF | None, str]:
-    """(the yourdfpy URDF or None, the checked document's text) of a file or a text."""
+def _checked(
+    path: object, xml: object, mimic: bool, *, full: bool, base_dof: int | None = None
+) -> tuple[yourdfpy.URDF | None, str]:
+    """(the yourdfpy URDF or None, the checked document's text); with ``base_dof``, MAX_DOF too."""
     from lxml import etree
 
     source, root = _read(path, xml)
     tree = _check_tree(source, root, mimic)
+    if base_dof is not None and tree.dof + base_dof > MAX_DOF:
+        nv = tree.dof + base_dof
+        raise URDFLimitError(source, "degrees of freedom", nv, MAX_DOF, _dof_reason(nv))
     text = etree.tostring(root, encoding="unicode")
     if not full:
         return None, text
@@ -382,6 +404,8 @@ def _refuse_literal_whitespace_in_attributes(source: str, text: str) -> None:
     name could match a joint's reference in one parser and not in the other. ``text`` is a
     well-formed document without a DTD (lxml parsed it), so :data:`_MARKUP` splits it exactly.
     """
+    if not _WHITESPACE_HINT.search(text):
+        return
     for match in _MARKUP.finditer(text):
         tag = match.group(1)
         if not tag:
@@ -398,11 +422,12 @@ def _refuse_literal_whitespace_in_attributes(source: str, text: str) -> None:
 
 
 def _as_tinyxml_sees_it(source: str, root: etree._Element) -> etree._Element | None:
-    """A copy of the document as TinyXML2 and urdfdom see it (module docstring), or None.
+    """The document as TinyXML2 and urdfdom see it (module docstring), made in place; None if the root has a prefix.
 
-    Elements with a prefix are left out with their content (urdfdom asks for unprefixed names),
-    unprefixed ones keep their local name and their unprefixed attributes; text is left out
-    (URDF is written in attributes). None when the root itself has a prefix.
+    Elements with a prefix are removed with their content (urdfdom asks for unprefixed names),
+    unprefixed ones keep their local name and lose prefixed attributes. One walk finds the depth,
+    the includes and the elements to change, then they are changed (a walk does not survive a
+    removal); lxml's XPath ``namespace-uri()`` took seconds on 10,000 namespace declarations.
 
     Raises:
         URDFLimitError: XML nesting deeper than :data:`MAX_XML_DEPTH`.
@@ -410,40 +435,44 @@ def _as_tinyxml_sees_it(source: str, root: etree._Element) -> etree._Element | N
     """
     from lxml import etree
 
-    copies: list[etree._Element | None] = []
-    top = None
+    depth = 0
+    hidden, renamed = [], []
     for event, element in etree.iterwalk(root, events=("start", "end")):
         if event == "end":
-            copies.pop()
+            depth -= 1
             continue
-        if len(copies) >= MAX_XML_DEPTH:
+        depth += 1
+        if depth > MAX_XML_DEPTH:
             raise URDFLimitError(
                 source,
                 "XML nesting",
-                len(copies) + 1,
+                depth,
                 MAX_XML_DEPTH,
                 f"line {element.sourceline}; Pinocchio's XML parser (TinyXML2) recurses once per level",
             )
-        name = etree.QName(element)
-        what = _INCLUDE_NAMESPACES.get(name.namespace or "")
-        if what is not None:
-            raise URDFError(
-                source, None, f"line {element.sourceline}: {what}, which Pinocchio's parser does not expand; refused"
-            )
-        parent = copies[-1] if copies else None
-        if element.prefix is not None or (copies and parent is None):
-            copies.append(None)  # invisible to urdfdom, and so is everything inside it
-            continue
-        attributes = {k: v for k, v in element.attrib.items() if not k.startswith("{")}
-        copy = (
-            etree.Element(name.localname, attributes)
-            if parent is None
-            else etree.SubElement(parent, name.localname, attributes)
-        )
-        copy.sourceline = element.sourceline
-        top = copy if top is None else top
-        copies.append(copy)
-    return top
+        if element.tag[0] == "{":
+            what = _INCLUDE_NAMESPACES.get(etree.QName(element).namespace)
+            if what is not None:
+                raise URDFError(
+                    source,
+                    None,
+                    f"line {element.sourceline}: {what}, which Pinocchio's parser does not expand; refused",
+                )
+            (hidden if element.prefix is not None else renamed).append(element)
+        elif any(key[0] == "{" for key in element.attrib):
+            renamed.append(element)
+    if root.prefix is not None:
+        return None
+    for element in hidden:  # a prefix: invisible to urdfdom, and so is everything inside it
+        parent = element.getparent()
+        if parent is not None:
+            parent.remove(element)
+    for element in renamed:  # a default namespace: invisible to TinyXML2
+        element.tag = etree.QName(element).localname
+        for key in [k for k in element.attrib if k[0] == "{"]:
+            del element.attrib[key]
+    etree.cleanup_namespaces(root)
+    return root
 
 
 def _name(source: str, element: etree._Element, what: str) -> str:
@@ -502,7 +531,9 @@ def _check_tree(source: str, root: etree._Element, mimic: bool) -> _Tree:
     if len(roots) != 1:
         cls = URDFLoopError if not roots else URDFError
         raise cls(source, None, f"expected exactly one root link, found {sorted(roots)}")
-    tree = _Tree(roots[0], parent_joint, child_joints)
+    mimics = {name for name, element in joints.items() if mimic and element.find("mimic") is not None}
+    dof = sum(_JOINT_DOF.get(joint.type, 0) for joint in parent_joint.values() if joint.name not in mimics)
+    tree = _Tree(roots[0], parent_joint, child_joints, dof)
     depth = {tree.root: 0}
     for link in tree.breadth_first():
         for joint in child_joints.get(link, ()):
@@ -537,6 +568,8 @@ def _check_tree(source: str, root: etree._Element, mimic: bool) -> _Tree:
 
 
 _MOVING_TYPES = ("revolute", "prismatic", "continuous")
+#: Velocity dimensions of each URDF joint type in Pinocchio (a mimic joint loaded as one adds none).
+_JOINT_DOF = {"revolute": 1, "prismatic": 1, "continuous": 1, "planar": 3, "floating": 6}
 
 
 def _check_joint(source: str, joint: yourdfpy.Joint) -> None:
