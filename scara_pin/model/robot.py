@@ -265,12 +265,15 @@ def _with_parser_stack(build: Callable[[], pin.Model]) -> pin.Model:
         try:
             old = threading.stack_size(PARSER_STACK_BYTES)
         except (ValueError, RuntimeError):  # pragma: no cover - a platform without the setting
-            return build()
-        try:
-            thread = threading.Thread(target=run, name="scara-pin-urdf-parser", daemon=True)
-            thread.start()
-        finally:
-            threading.stack_size(old)
+            old = None
+        else:
+            try:
+                thread = threading.Thread(target=run, name="scara-pin-urdf-parser", daemon=True)
+                thread.start()
+            finally:
+                threading.stack_size(old)
+    if old is None:  # pragma: no cover
+        return build()
     thread.join()
     if "error" in box:
         raise box["error"]  # type: ignore[misc]
