@@ -9,16 +9,18 @@ import numpy as np
 import pytest
 from numerics import circle_scenario
 
+from scara_pin.batch import dynamics as bd
+from scara_pin.batch import numba_engine
+from scara_pin.batch.control import batched_controller
+from scara_pin.batch.implicit import BatchedImplicitSliding
+from scara_pin.batch.simulate import BatchPlants, simulate_batch
 from scara_pin.control.implicit_sliding import ImplicitTerminalSlidingController
+from scara_pin.control.laws import implicit
 from scara_pin.exceptions import ImplicitSolverError, InvalidInputError
-from scara_pin.model.perturbations import Payload
+from scara_pin.model.parameters import Payload
 from scara_pin.model.scara import load_real_scara
 from scara_pin.model.scara_regressor import regressor, theta
-from scara_pin.sim import batched_dynamics as bd
-from scara_pin.sim import batched_numba, metrics, random_plants, scara_plant, simulate
-from scara_pin.sim.batched import BatchPlants, simulate_batch
-from scara_pin.sim.batched_control import batched_controller
-from scara_pin.sim.batched_implicit import BatchedImplicitSliding
+from scara_pin.sim import metrics, random_plants, scara_plant, simulate
 from scara_pin.study.scenarios import make_controller
 
 DURATION = 0.5  # long enough to matter: the transient and the start of tracking on the circle
@@ -136,6 +138,7 @@ def _states(seed: int, b: int) -> tuple[np.ndarray, ...]:
 def _single(ctrl, q, v, qd, vd, ad, i) -> np.ndarray:
     point = type("R", (), {})()
     point.q, point.v, point.a = qd[:, i].copy(), vd[:, i].copy(), ad[:, i].copy()
+    ctrl.reset()  # a fresh step (no warm start from the last call's σ), as each plant's first tick
     return ctrl.compute(0.0, q[:, i].copy(), v[:, i].copy(), point)
 
 
@@ -143,9 +146,6 @@ def test_single_ticks_equal_the_controller_numpy_and_numba(scara) -> None:
     """τ = Y θ0 + M̂ (σ − s)/T from identical states: σ to the solver's tolerance, then × M̂/T."""
     b = 24
     q, v, qd, vd, ad = _states(8, b)
-    kernels = None
-    if importlib.util.find_spec("numba") is not None:
-        from scara_pin.sim import _numba_implicit as kernels  # the compiled step, called from Python
     for ctrl in _variants(scara):
         law = batched_controller(ctrl)
         assert isinstance(law, BatchedImplicitSliding)
@@ -153,7 +153,7 @@ def test_single_ticks_equal_the_controller_numpy_and_numba(scara) -> None:
         tau = law.torque(q, v, qd, vd, ad)
         assert not law.unconverged.any()
         s, v_r, a_r = law.references(q, v, qd, vd, ad)
-        params = batched_numba.implicit_parameters(law)
+        params = numba_engine.implicit_parameters(law)
         mm = bd.mass_matrix(q, law.theta_model)
         y = bd.batch_regressor(q, v, v_r, a_r)
         y0 = np.einsum("ikb,kb->ib", y, np.broadcast_to(law.theta0, (11, b)))
@@ -162,13 +162,14 @@ def test_single_ticks_equal_the_controller_numpy_and_numba(scara) -> None:
             scale = max(1.0, np.abs(ref).max())
             np.testing.assert_allclose(tau[:, i], ref, rtol=0, atol=1e-9 * scale)
             np.testing.assert_allclose(law.predicted[:, i], ctrl.predicted, rtol=0, atol=1e-12)
-            if kernels is not None:
-                out = y0[:, i].copy()
-                entries = tuple(float(np.broadcast_to(e, (b,))[i]) for e in mm)
-                ok = kernels.implicit_torque(entries, s[:, i].copy(), y[:, :, i].copy(), params, out,
-                                             kernels.workspace_nb())  # fmt: skip
-                assert ok
-                np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9 * scale)
+            # the compiled step as the kernel's C function calls it: M̂ from its entries, the kernel's parameters
+            out = y0[:, i].copy()
+            e = [float(np.broadcast_to(x, (b,))[i]) for x in mm]
+            m4 = np.array([[e[0], e[1], e[2], 0], [e[1], e[3], e[4], 0], [e[2], e[4], e[5], 0], [0, 0, 0, e[6]]])
+            ok, *_ = implicit.implicit_torque(m4, s[:, i].copy(), y[:, :, i].copy(), params[1:], out,
+                                              implicit.workspace(4, 11), 4, 11)  # fmt: skip
+            assert ok
+            np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9 * scale)
 
 
 def test_a_step_that_does_not_converge_is_that_plants_divergence(scara, circle) -> None:
@@ -198,12 +199,12 @@ def test_a_step_that_does_not_converge_is_that_plants_divergence(scara, circle) 
 
 def test_check_law_and_the_batched_form_are_checked(scara) -> None:
     law = batched_controller(_variants(scara)[2])  # K_l and α: numba runs every ITSM variant
-    batched_numba.check_law(law, False)
+    numba_engine.check_law(law, False)
     with pytest.raises(InvalidInputError) as info:
-        batched_numba.check_law(law, True)
+        numba_engine.check_law(law, True)
     assert info.value.argument == "record"
     with pytest.raises(InvalidInputError) as info:
-        batched_numba.check_law(object(), False)
+        numba_engine.check_law(object(), False)
     assert info.value.argument == "engine"
     other = ImplicitTerminalSlidingController(scara, regressor=lambda *a: np.zeros((4, 11)), theta0=np.ones(11))
     with pytest.raises(InvalidInputError) as info:

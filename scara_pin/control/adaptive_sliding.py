@@ -57,7 +57,10 @@ from numpy.typing import ArrayLike
 from .._validation import real_array, real_scalar
 from ..exceptions import GainError, InvalidInputError
 from ..model.robot import Robot
-from .controller import ReferencePoint, diagonal_gain, nonnegative
+from . import terminal_sliding
+from .controller import Controller, ReferencePoint, diagonal_gain, nonnegative
+from .laws.atsm import adapt_exact
+from .registry import Law, register
 from .terminal_sliding import (
     DEFAULT_EPSILON,
     PAPER_K,
@@ -65,6 +68,7 @@ from .terminal_sliding import (
     PAPER_P,
     RegressorFn,
     TerminalSlidingController,
+    with_closed_form,
 )
 
 #: Default γ of Γ = γ diag(θ0²) [1/J]: tuned on the paper's circle (module docstring).
@@ -190,7 +194,7 @@ class AdaptiveTerminalSlidingController(TerminalSlidingController):
             robust_columns=robust_columns,
         )
         self.name = "ATSM"
-        if self._k_full is not None:
+        if self._k_diag is None:
             raise GainError("k", self.k, "a diagonal K (sᵀ K s^r ≥ 0 needs it; module docstring)")
         theta = self.theta0
         m = theta.shape[0]
@@ -241,7 +245,24 @@ class AdaptiveTerminalSlidingController(TerminalSlidingController):
         if self.record:
             self.theta_history.append(theta)
         tau, y = self._torque(q, v, reference, theta)
-        self._theta_hat = np.minimum(
-            np.maximum(theta - self._step * self.sliding_variable.dot(y), self.theta_min), self.theta_max
-        )
+        self._theta_hat = theta.copy()  # a new array: the history keeps the old ones
+        adapt_exact(self.sliding_variable, y, self._step, self.theta_min, self.theta_max, self._theta_hat)
         return tau
+
+
+def _atsm(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    return AdaptiveTerminalSlidingController(nominal, dt=dt, **with_closed_form(nominal, options))
+
+
+#: The adaptive TSM in the registry: the batch engines' form "atsm"; linearised as its sliding
+#: part, with θ̂ in the loop's state (``adapts``).
+LAW = Law(
+    family="ATSM",
+    controller_type=AdaptiveTerminalSlidingController,
+    batch="atsm",
+    linearise=terminal_sliding.linearisation,
+    adapts=True,
+)
+register(
+    "ATSM", _atsm, law=LAW, summary="adaptive TSM (Slotine-Li estimate, projected on a box)", aliases=("adaptive",)
+)

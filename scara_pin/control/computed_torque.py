@@ -10,7 +10,8 @@ a zero).
 
 :meth:`ComputedTorqueController.compute` is the simulator's hot path: it does not re-validate
 its inputs (the :class:`~scara_pin.control.controller.Controller` contract) and costs about
-4× one ``pin.rnea`` call.
+4× one ``pin.rnea`` call. The command a is the law's one arithmetic,
+:func:`scara_pin.control.laws.ctc.command`, which the batch kernel inlines too.
 """
 
 from __future__ import annotations
@@ -25,7 +26,9 @@ from .._validation import real_scalar
 from ..exceptions import InvalidInputError
 from ..model.dynamics import rnea
 from ..model.robot import Robot
-from .controller import ReferencePoint, diagonal_gain, nominal_robot
+from .controller import Controller, ReferencePoint, diagonal_gain, memoryless, nominal_robot
+from .laws.ctc import command_exact
+from .registry import Law, StateLaw, register
 
 #: Table 2 of the paper: the proportional gain K_p per joint [1/s²].
 PAPER_KP = (125000.0, 140000.0, 150000.0, 120000.0)
@@ -61,6 +64,7 @@ class ComputedTorqueController:
             raise InvalidInputError("dt", dt, "a finite sampling period > 0 [s]")
         self._integral = np.zeros(n)
         self._integrates = bool(np.any(self.ki != 0))
+        self._diagonal = all(np.array_equal(k, np.diag(np.diag(k))) for k in (self.kp, self.kv, self.ki))
         self.sliding_variable = None
 
     def reset(self) -> None:
@@ -81,8 +85,33 @@ class ComputedTorqueController:
         """
         model = self.robot.model
         e = pin.difference(model, q, reference.q)  # q_d − q (on the configuration manifold)
-        a_cmd = reference.a + self.kv.dot(reference.v - v) + self.kp.dot(e)
-        if self._integrates:
-            self._integral = self._integral + e * self.dt
-            a_cmd = a_cmd + self.ki.dot(self._integral)
+        a_cmd = np.empty(model.nv)
+        command_exact(
+            e, v, reference.v, reference.a, self.kp, self.kv, self.ki, self._integral, self.dt,
+            self._integrates, self._diagonal, a_cmd,
+        )  # fmt: skip
         return rnea(model, self.robot.data, q, v, a_cmd)
+
+
+def linearisation(controller: ComputedTorqueController, nominal: Robot) -> tuple[StateLaw, str]:
+    """CTC's own law, which is smooth: its linearisation at the hold (:mod:`scara_pin.control.registry`).
+
+    Args:
+        controller: the CTC.
+        nominal: its nominal robot (unused: the law is its own).
+
+    Raises:
+        InvalidInputError: an integral gain K_i ≠ 0 (the integral is state the map (q, q̇) → τ lacks).
+    """
+    if controller._integrates:
+        raise InvalidInputError("controller", controller, "a controller without integral state (K_i = 0)")
+    return memoryless(controller), "the controller's own law"
+
+
+def _ctc(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    return ComputedTorqueController(nominal, dt=dt, **options)
+
+
+#: Computed torque control in the registry: the batch engines' form "ctc".
+LAW = Law(family="CTC", controller_type=ComputedTorqueController, batch="ctc", linearise=linearisation)
+register("CTC", _ctc, law=LAW, summary="computed torque control (the paper's Table 2 gains)")

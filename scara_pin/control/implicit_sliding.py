@@ -50,11 +50,14 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from .._validation import real_scalar
-from ..exceptions import GainError
+from ..exceptions import GainError, ImplicitSolverError, InvalidInputError
 from ..model.dynamics import reference_torque
 from ..model.robot import Robot
-from .controller import ReferencePoint, nominal_robot, nonnegative
-from .implicit_step import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, ImplicitStep, diagonal_k, solve_unchecked
+from .controller import Controller, ReferencePoint, memoryless, nominal_robot, nonnegative
+from .gains import ITSM_TUNED
+from .implicit_step import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, ImplicitStep, diagonal_k, step_parameters
+from .laws import implicit, tsm
+from .registry import Law, StateLaw, register
 from .terminal_sliding import (
     DEFAULT_EPSILON,
     PAPER_K,
@@ -64,6 +67,7 @@ from .terminal_sliding import (
     PAPER_RHO,
     RegressorFn,
     TerminalSlidingController,
+    with_closed_form,
 )
 
 
@@ -162,20 +166,30 @@ class ImplicitTerminalSlidingController:
             raise GainError("robust_columns", robust_columns, "None when no regressor is given")
         else:
             self.theta0 = self.robust_columns = None
-        every = self.robust_columns is None or len(self.robust_columns) == self.theta0.shape[0]
-        self._columns = None if every else list(self.robust_columns)  # None: Y itself, not a copy
         self.regressor = regressor
         self._y_lists = getattr(regressor, "unchecked", None)
-        self._kl = self.k_linear if np.any(self.k_linear) else None
+        # the compiled step's parameters (laws.implicit): the robust columns as a mask on Y
+        self._m = 1 if self.theta0 is None else self.theta0.shape[0]
+        mask = np.ones(self._m)
+        if self.robust_columns is not None:
+            mask[:] = 0.0
+            mask[list(self.robust_columns)] = 1.0
+        kl = self.k_linear if np.any(self.k_linear) else None
+        rho_used = self.rho if regressor is not None else 0.0
+        self._params = step_parameters(
+            n, self.dt, self.k_diag, self.r, kl, mask, rho_used, self.tolerance, self.max_iterations
+        )
+        self._no_y = np.zeros((n, 1))
+        self._yts = np.empty(self._m)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the last sliding variable and step (the step's warm start included)."""
+        n = self.robot.nv
         self.sliding_variable = np.zeros(n)
         self.predicted = np.zeros(n)
         self.last_step: ImplicitStep | None = None
-
-    def reset(self) -> None:
-        """Forget the last sliding variable and step."""
-        self.sliding_variable = np.zeros(self.robot.nv)
-        self.predicted = np.zeros(self.robot.nv)
-        self.last_step = None
+        self._work = implicit.workspace(n, self._m)
 
     def compute(self, t: float, q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
         """τ = Y θ0 + M̂ (σ − s_k)/T, shape (nv,) [N·m | N] (module docstring, Eqs. 1–2).
@@ -194,23 +208,73 @@ class ImplicitTerminalSlidingController:
         """
         s, v_r, a_r = self._surface.references(q, v, reference)
         model, data = self.robot.model, self.robot.data
-        m = pin.crba(model, data, q)
-        y = None
+        m = np.ascontiguousarray(pin.crba(model, data, q))
+        n = s.shape[0]
         if self.regressor is None:
-            tau0 = reference_torque(model, data, q, v, v_r, a_r)
+            y = self._no_y
+            tau = np.array(reference_torque(model, data, q, v, v_r, a_r))
         else:
             if self._y_lists is not None:
-                y = np.asarray(self._y_lists(q.tolist(), v.tolist(), v_r.tolist(), a_r.tolist()))
+                y = self._y_lists(q.tolist(), v.tolist(), v_r.tolist(), a_r.tolist())
             else:
-                y = np.asarray(self.regressor(q, v, v_r, a_r))
-            tau0 = y.dot(self.theta0)
-        y_robust = None
-        if self.rho > 0:
-            y_robust = y if self._columns is None else y[:, self._columns]  # Y_c
-        step = solve_unchecked(
-            m, s, self.dt, self.k_diag, self.r, self._kl, y_robust, self.rho, self.tolerance, self.max_iterations
-        )
+                y = np.ascontiguousarray(self.regressor(q, v, v_r, a_r), dtype=float)
+            tau = np.empty(n)
+            tsm.robust_model_exact(y, self.theta0, s, self._params[2], 0.0, 0.0, self._yts, tau)  # Y θ0
+        ok, iterations, residual, tol = implicit.implicit_torque(m, s, y, self._params, tau, self._work, n, y.shape[1])
+        if not ok:
+            raise ImplicitSolverError(iterations, residual, tol)
+        sigma = self._work[0][20].copy()
         self.sliding_variable = s
-        self.predicted = step.sigma
-        self.last_step = step
-        return tau0 + m.dot(step.sigma - s) / self.dt
+        self.predicted = sigma
+        self.last_step = ImplicitStep(sigma=sigma, iterations=iterations, residual=residual, tolerance=tol)
+        return tau
+
+
+def linearisation(controller: ImplicitTerminalSlidingController, nominal: Robot) -> tuple[StateLaw, str]:
+    """The implicit TSM's linearisation at s = 0 (:mod:`scara_pin.control.registry`).
+
+    For r < 1, dσ/ds = 0 at s = 0: the law is deadbeat, τ = Y θ0 − M̂ s / T, on the surface
+    of the explicit TSM with ρ = 0; for r = 1 and ρ = 0 the step is linear and the law is its own.
+
+    Args:
+        controller: the ITSM.
+        nominal: its nominal robot (M̂ of the deadbeat law).
+
+    Raises:
+        InvalidInputError: r = 1 with ρ > 0 (σ(s) has no derivative at 0).
+    """
+    ctrl = controller
+    if ctrl.r == 1.0:
+        if ctrl.rho > 0:
+            raise InvalidInputError(
+                "controller", ctrl, "an ITSM with r < 1 or ρ = 0 (with r = 1 and ρ > 0, σ(s) has no derivative at 0)"
+            )
+        return memoryless(ctrl), "the ITSM's own law (linear step for r = 1, ρ = 0)"
+    surface = TerminalSlidingController(
+        nominal, k=ctrl.k, lam=ctrl.lam, rho=0.0, p=ctrl.p, r=ctrl.r, epsilon=ctrl.epsilon, alpha=ctrl.alpha
+    )
+    model, data = nominal.model, nominal.data
+
+    def deadbeat(q: np.ndarray, v: np.ndarray, reference: ReferencePoint) -> np.ndarray:
+        s, v_r, a_r = surface.references(q, v, reference)
+        if ctrl.regressor is None:
+            tau0 = reference_torque(model, data, q, v, v_r, a_r)
+        else:
+            tau0 = np.asarray(ctrl.regressor(q, v, v_r, a_r)).dot(ctrl.theta0)
+        return tau0 - pin.crba(model, data, q).dot(s) / ctrl.dt
+
+    return deadbeat, "deadbeat: dσ/ds = 0 at s = 0 for r < 1, τ = Y θ0 − M̂ s/T"
+
+
+def _itsm(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    return ImplicitTerminalSlidingController(nominal, dt=dt, **with_closed_form(nominal, options))
+
+
+def _itsm_tuned(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    return ImplicitTerminalSlidingController(nominal, dt=dt, **with_closed_form(nominal, {**ITSM_TUNED, **options}))
+
+
+#: The implicit terminal sliding law in the registry: the batch engines' form "itsm".
+LAW = Law(family="ITSM", controller_type=ImplicitTerminalSlidingController, batch="itsm", linearise=linearisation)
+register("ITSM", _itsm, law=LAW, summary="implicit (backward-Euler) TSM, the paper's gains", aliases=("implicit",))
+register("ITSM-tuned", _itsm_tuned, law=LAW, summary="implicit TSM with the gains retuned on the circle (gains.py)")

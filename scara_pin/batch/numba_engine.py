@@ -1,6 +1,6 @@
 """The batched simulator's compiled engine (numba, the optional extra ``fast``): CTC, TSM and ITSM, plant by plant.
 
-Why numba: the numpy engine (:mod:`scara_pin.sim.batched`) runs each operation over B plants
+Why numba: the numpy engine (:mod:`scara_pin.batch.simulate`) runs each operation over B plants
 but makes a temporary array of B floats for each of the several hundred operations of a tick (8
 RK4 stages, the law, 10 dense-output points with their kinematics), and is bound by that memory
 traffic at about 3·10⁵ plant-ticks/s (``benchmarks/bench_batched.py``, docs/batched.md).
@@ -8,45 +8,43 @@ Compiled, one plant's whole run stays in registers and a few 8-float scratch arr
 plants are split over the cores (``numba.prange``).
 
 The same formulas as the numpy engine, in the same order: the closed form of
-:mod:`scara_pin.sim.batched_dynamics` (M by its adjugate, C q̇ + G, friction), RK4 with the
-torque held, the Hermite weights of :class:`~scara_pin.sim.batched_metrics.MetricAccumulator`
+:mod:`scara_pin.batch.dynamics` (M by its adjugate, C q̇ + G, friction), RK4 with the
+torque held, the Hermite weights of :class:`~scara_pin.batch.metrics.MetricAccumulator`
 and its window rules. Two differences of rounding: sin and cos from one reduction and two
 Taylor polynomials (``_numba_kernels.sincos``, within 1.1e-16 of libm) and fused multiply-adds;
 so the two engines agree to rounding (``tests/test_batched.py``), not bit for bit. Laws: CTC
 with diagonal gains and K_i = 0 (the paper's Table 2) and the explicit TSM with diagonal K and
-K_l (the variants of :class:`~scara_pin.sim.batched_control.BatchedTerminalSliding`, libm's
-``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, ``_numba_adaptive``);
+K_l (the variants of :class:`~scara_pin.batch.control.BatchedTerminalSliding`, libm's
+``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, :mod:`scara_pin.control.laws.atsm`);
 the implicit TSM (every variant of
-:class:`~scara_pin.sim.batched_implicit.BatchedImplicitSliding`; its step in
-:mod:`scara_pin.sim._numba_implicit`, compiled apart as a C function that the kernel calls by
+:class:`~scara_pin.batch.implicit.BatchedImplicitSliding`; its step in
+:mod:`scara_pin.control.laws.implicit`, compiled apart as a C function that the kernel calls by
 address (:func:`implicit_address`), a plant whose step does not converge recorded with
 reason 5); anything else runs on the numpy engine.
 
 Numba is imported on the first call of :func:`run_kernel`, which compiles the kernel or loads it
-from numba's disk cache (docs/batched.md gives both times); ``import scara_pin.sim.batched_numba``
+from numba's disk cache (docs/batched.md gives both times); ``import scara_pin.batch.numba_engine``
 needs no numba.
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
 from .._optional import require
+from ..control.laws import _jit as laws_jit
 from ..exceptions import InvalidInputError
 from ..model.friction import VELOCITY_SCALE
 from ..model.parameters import D2, D3, GRAVITY
 from ..model.scara_ik import ScaraKinematics
-from .batched_adaptive import BatchedAdaptiveSliding, adaptation_parameters
-from .batched_control import BatchedComputedTorque, BatchedTerminalSliding
-from .batched_implicit import BatchedImplicitSliding
-from .batched_metrics import MetricAccumulator
+from .control import BatchedComputedTorque, BatchedTerminalSliding
+from .implicit import BatchedImplicitSliding
+from .metrics import MetricAccumulator
 
-#: Divergence codes of the kernel, in the order of the reasons of :mod:`scara_pin.sim.batched`.
+#: Divergence codes of the kernel, in the order of the reasons of :mod:`scara_pin.batch.simulate`.
 REASONS = (
     "",
     "joint error beyond max_error",
@@ -57,54 +55,37 @@ REASONS = (
 )
 
 
-#: What the compiled kernel depends on besides its own file: numba keys its disk cache on the
-#: SHA-256 of ``_numba_kernels.py`` alone, so an edit of a sibling kernel module or of a constant
-#: the kernels read (arm lengths, g, the friction's velocity scale) would load stale machine code.
+#: What the compiled kernel depends on besides its own file: numba keys its disk cache on
+#: ``_numba_kernels.py`` alone, so an edit of a sibling kernel module, of a law it inlines or of
+#: a constant the kernels read (arm lengths, g, the friction's velocity scale) would load stale
+#: machine code.
 _STAMP = "_numba_kernels.sources.sha256"
-_refreshed: set[str] = set()
 
 
 def sources_digest() -> str:
-    """SHA-256 of every ``_numba_*.py`` beside this module, the kernels' constants and numba's version."""
-    digest = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("_numba_*.py")):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes())
-    numba = require("numba", "fast", purpose="the batched simulator's compiled engine")
-    digest.update(repr((D2, D3, GRAVITY, VELOCITY_SCALE, numba.__version__)).encode())
-    return digest.hexdigest()
+    """SHA-256 of every ``_numba_*.py`` beside this module, of the laws it inlines, the constants, numba's version.
+
+    The laws' arithmetic (:mod:`scara_pin.control.laws`) is inlined into the kernel, so an edit
+    of a law module must flush the kernel's cache too.
+    """
+    files = sorted(Path(__file__).parent.glob("_numba_*.py")) + laws_jit.sources()
+    return laws_jit.digest(files, (D2, D3, GRAVITY, VELOCITY_SCALE))
 
 
 def refresh_cache(dispatcher: object) -> None:
     """Empty the compiled engine's disk cache if what it was compiled from has changed (:data:`_STAMP`).
 
-    Once a process, before the kernel or the implicit step's C function is compiled or loaded.
-    The stamp beside numba's index files (in ``dispatcher``'s cache directory, where every
-    ``_numba_*`` function's cache is) holds :func:`sources_digest` of the sources the cached
-    code was compiled from; when it differs, every ``_numba_*`` function's index is deleted
-    (numba then compiles and saves anew: it checks a function against its own file only, not
-    against the functions it calls) and the stamp rewritten (a temporary file renamed into place).
+    Once a process, before the kernel or the implicit step's C function is compiled or loaded:
+    :func:`scara_pin.control.laws._jit.refresh_cache` on every ``_numba_*`` function's index in
+    ``dispatcher``'s cache directory, against :func:`sources_digest`.
     """
-    cache = getattr(dispatcher, "_cache", None)
-    where = getattr(cache, "_cache_path", None)
-    if where is None or where in _refreshed:
-        return
-    stamp = Path(where) / _STAMP
-    digest = sources_digest()
-    old = stamp.read_text().strip() if stamp.is_file() else None
-    if old != digest:
-        for index in Path(where).glob("_numba_*.nbi"):
-            index.unlink(missing_ok=True)
-        stamp.parent.mkdir(parents=True, exist_ok=True)
-        tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}.tmp")
-        tmp.write_text(digest + "\n")
-        os.replace(tmp, stamp)
-    _refreshed.add(where)
+    laws_jit.refresh_cache(dispatcher, _STAMP, "_numba_*.nbi", sources_digest())
 
 
 def _kernels() -> object:
     """The kernel module (numba imported), its disk cache checked against the sources (:func:`refresh_cache`)."""
     require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
-    kernels = require("scara_pin.sim._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
+    kernels = require("scara_pin.batch._numba_kernels", "fast", purpose="the batched simulator's compiled engine")
     refresh_cache(kernels.run)
     return kernels
 
@@ -115,10 +96,10 @@ def implicit_address() -> int:
     The first call in a process imports that module, which compiles the step (about 26 s,
     docs/batched.md) unless numba's cache holds it; the kernel's own compilation does not
     need it, so a cold study compiles the two on two workers at once
-    (:func:`scara_pin.study.robustness_batched.warm_up`).
+    (:func:`scara_pin.study.robustness.batched.warm_up`).
     """
     _kernels()  # the cache refreshed before the C function loads from it
-    step = require("scara_pin.sim._numba_implicit_c", "fast", purpose="the implicit TSM's compiled step")
+    step = require("scara_pin.batch._numba_implicit_c", "fast", purpose="the implicit TSM's compiled step")
     return int(step.implicit_c.address)
 
 
@@ -154,23 +135,20 @@ def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt
     return (*out, codes, theta_out if adaptive else None, taus if first is not None else None, last)
 
 
-def _diagonal(gain: np.ndarray) -> bool:
-    return bool(np.array_equal(gain, np.diag(np.diag(gain))))
+#: The kernel's law numbers (each batched law's ``KERNEL_LAW``).
+CTC_LAW, TSM_LAW, ITSM_LAW, ATSM_LAW = 0, 1, 2, 3
 
 
 def check_law(law: object, record: bool) -> None:
-    """InvalidInputError naming ``engine`` (or ``record``) unless the numba engine runs this law."""
+    """InvalidInputError naming ``engine`` (or ``record``) unless the numba engine runs this law.
+
+    A batched law says so itself: its ``KERNEL_LAW`` number and its ``compiled()`` (CTC with
+    diagonal gains and K_i = 0, TSM and ATSM with diagonal K and K_l, every ITSM).
+    """
     if record:
         raise InvalidInputError("record", record, "False with engine='numba' (the numpy engine records)")
-    if isinstance(law, BatchedAdaptiveSliding):
-        law = law.sliding  # the ATSM runs where its TSM part does
-    if isinstance(law, BatchedComputedTorque):
-        ok = not law.integrates and _diagonal(law.kp) and _diagonal(law.kv)
-    elif isinstance(law, BatchedImplicitSliding):
-        ok = True  # every variant the numpy engine runs (_numba_implicit)
-    else:
-        ok = isinstance(law, BatchedTerminalSliding) and _diagonal(law.k) and _diagonal(law.k_linear)
-    if not ok:
+    compiled = getattr(law, "compiled", None)
+    if getattr(law, "KERNEL_LAW", None) not in (CTC_LAW, TSM_LAW, ITSM_LAW, ATSM_LAW) or not compiled():
         raise InvalidInputError(
             "engine",
             "numba",
@@ -180,7 +158,7 @@ def check_law(law: object, record: bool) -> None:
 
 def tsm_parameters(law: object) -> tuple:
     """The TSM's parameters as the kernel takes them (dummies for CTC)."""
-    if not isinstance(law, BatchedTerminalSliding):
+    if law.KERNEL_LAW != TSM_LAW:
         return (np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), np.ones(11), np.zeros(11)), (1.0,) * 7 + (False,)
     mask = np.ones(11) if law.mask is None else law.mask[:, 0].copy()
     arrays = (law.lam[:, 0].copy(), law.alpha[:, 0].copy(), np.diag(law.k).copy(), np.diag(law.k_linear).copy())
@@ -190,12 +168,12 @@ def tsm_parameters(law: object) -> tuple:
 
 
 def implicit_parameters(law: object) -> tuple:
-    """The implicit TSM's parameters as ``_numba_implicit.implicit_torque`` takes them (dummies for the others).
+    """The implicit TSM's parameters as ``_numba_implicit_c.implicit_c`` takes them (dummies for the others).
 
     (θ̂ of M̂ (11,), T K (4,), T K_l (4, 4), the robust columns' mask (11,), T [s], r, T ρ,
     tolerance, iteration budget, K_l ≠ 0): T K, T K_l, T ρ the single-run solver's products.
     """
-    if not isinstance(law, BatchedImplicitSliding):
+    if law.KERNEL_LAW != ITSM_LAW:
         return (np.zeros(11), np.zeros(4), np.zeros((4, 4)), np.ones(11), 1.0, 1.0, 0.0, 0.5, 1, False)
     mask = np.ones(11)
     if law.columns is not None:
@@ -215,7 +193,7 @@ def _law_parameters(law: object) -> tuple:
     For the implicit law the explicit part is its surface with K = K_l = 0, r = 1 and ρ = 0
     (the kernel then leaves Y θ0 in τ, with s_k, q̇r, q̈r and Y) and θ0 the controller's.
     """
-    if not isinstance(law, BatchedImplicitSliding):
+    if law.KERNEL_LAW != ITSM_LAW:
         return (*tsm_parameters(law), implicit_parameters(law))
     (lam, alpha, _, _, mask, _), scalars = tsm_parameters(law.surface)
     arrays = (lam, alpha, np.zeros(4), np.zeros(4), mask, law.theta0[:, 0].copy())
@@ -236,10 +214,10 @@ def run(
     dt: float,
     extras: tuple = (None, None, None, None),
 ) -> tuple:
-    """:func:`~scara_pin.sim.batched.simulate_batch`'s run on this engine: the kernel's arguments from its state.
+    """:func:`~scara_pin.batch.simulate.simulate_batch`'s run on this engine: the kernel's arguments from its state.
 
     Args:
-        plants: the :class:`~scara_pin.sim.batched.BatchPlants`.
+        plants: the :class:`~scara_pin.batch.simulate.BatchPlants`.
         law: the batched law (checked by :func:`check_law`).
         x: the initial states (8, B) [rad | m, rad/s | m/s].
         refs: (q_d, q̇_d, q̈_d) at the ticks, each (N, 4).
@@ -259,15 +237,16 @@ def run(
     check = lower is not None
     lo = np.full(4, -np.inf) if lower is None else lower[:, 0].copy()
     hi = np.full(4, np.inf) if upper is None else upper[:, 0].copy()
-    ctc = isinstance(law, BatchedComputedTorque)
-    adaptive = isinstance(law, BatchedAdaptiveSliding)
-    kp, kv = (np.diag(law.kp).copy(), np.diag(law.kv).copy()) if ctc else (np.zeros(4), np.zeros(4))
-    gains = (kp, kv, law.theta0[:, 0].copy(), bound[:, 0].copy(), lo, hi)
-    geometry = (*map(float, kin.base_xy), *map(float, kin.tool_xy), float(kin.z0), float(kin.d2), float(kin.d3))
+    code = law.KERNEL_LAW
+    ctc, adaptive = code == CTC_LAW, code == ATSM_LAW
+    kp, kv, ki = (law.kp, law.kv, law.ki) if ctc else (np.zeros((4, 4)),) * 3
+    integrates = ctc and law.integrates
+    diagonal = not ctc or all(np.array_equal(g, np.diag(np.diag(g))) for g in (kp, kv, ki))
     c = np.ascontiguousarray
+    gains = (c(kp), c(kv), c(ki), law.theta0[:, 0].copy(), bound[:, 0].copy(), lo, hi)
+    geometry = (*map(float, kin.base_xy), *map(float, kin.tool_xy), float(kin.z0), float(kin.d2), float(kin.d3))
     frictionless = not (plants.viscous.any() or plants.coulomb.any())
-    law_code = 0 if ctc else 3 if adaptive else 2 if isinstance(law, BatchedImplicitSliding) else 1
-    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), law_code)
+    ints = (int(steps[0]), int(steps[1]), int(check), int(frictionless), code, bool(integrates), bool(diagonal))
     return run_kernel(
         (c(plants.theta), c(plants.viscous), c(plants.coulomb)),
         c(x),
@@ -280,7 +259,7 @@ def run(
         ints,
         float(dt),
         _law_parameters(law.sliding if adaptive else law),
-        adaptation_parameters(law),
+        law.kernel_adaptation() if adaptive else (np.zeros(11), np.zeros(11), np.zeros(11)),
         extras,
         plants.size,
     )

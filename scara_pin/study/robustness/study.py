@@ -1,6 +1,6 @@
 """The robustness study: many plants, payloads and noise seeds, several controllers, on Dask.
 
-:func:`run_study` splits the runs into chunks (:attr:`~scara_pin.study.robustness_options.Settings.chunks`),
+:func:`run_study` splits the runs into chunks (:attr:`~scara_pin.study.robustness.options.Settings.chunks`),
 runs each chunk as one Dask task (Dask costs 0.2–1 ms a task, so a task is many runs) on a
 :class:`distributed.LocalCluster` of ``workers`` processes, one thread each, or on the cluster
 behind ``scheduler``; ``workers=0`` runs the chunks in this process without Dask. A worker
@@ -8,11 +8,11 @@ returns its rows to the client, which writes them as one Parquet file per chunk,
 ``chunks/chunk-<first run>.parquet``, atomically, through the output manifest
 (:mod:`scara_pin._outputs`): the workers need no shared file system.
 
-**Resume.** The manifest keeps the settings (:class:`~scara_pin.study.robustness_options.Settings`)
+**Resume.** The manifest keeps the settings (:class:`~scara_pin.study.robustness.options.Settings`)
 and each finished chunk's SHA-256 and size. A restart with the same ``out`` and the same settings
 keeps the chunk files that are listed and whole, and runs the others; other settings are
 refused, naming the first that differs. The report is written last, then the manifest is
-marked complete. Rows, seeding and schema: :mod:`scara_pin.study.robustness_runs` and
+marked complete. Rows, seeding and schema: :mod:`scara_pin.study.robustness.runs` and
 docs/robustness.md.
 """
 
@@ -28,18 +28,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .. import _json as strict_json
-from .. import _outputs
-from .._optional import require
-from ..exceptions import InvalidInputError
-from ..model.scara import load_scara
-from ..sim import batched_numba
-from ..sim.actuators import TorqueLimit
-from ..sim.results import SimulationResult
-from .robustness_batched import batched_laws, implicit_laws, warm_up
-from .robustness_options import CONTROLLER_NAMES, Settings
-from .robustness_runs import COLUMNS, METRICS, base_scenario, measurement_noise, run_chunk, run_plant
-from .scenarios import make_controller, run_scenario, with_changes
+from ... import _json as strict_json
+from ... import _outputs
+from ..._optional import require
+from ...batch import numba_engine
+from ...control import registry
+from ...exceptions import InvalidInputError
+from ...model.scara import load_scara
+from ...sim.actuators import TorqueLimit
+from ...sim.results import SimulationResult
+from ..scenarios import make_controller, run_scenario, with_changes
+from .batched import batched_laws, implicit_laws, warm_up
+from .options import Settings
+from .runs import COLUMNS, METRICS, base_scenario, measurement_noise, run_chunk, run_plant
 
 if TYPE_CHECKING:
     import pyarrow as pa
@@ -102,10 +103,18 @@ def _parquet(rows: list[dict[str, object]]) -> bytes:
     return buffer.getvalue()
 
 
+def _known(name: object) -> object:
+    """The catalogue name of a registered law or alias; anything else as given (Settings refuses it by name)."""
+    try:
+        return registry.resolve(name)
+    except InvalidInputError:
+        return name
+
+
 def _settings(runs: int, controllers: Sequence[str], **fields: Any) -> Settings:
     if isinstance(controllers, str):
         raise InvalidInputError("controllers", controllers, "a sequence of controller names, e.g. ['CTC', 'TSM']")
-    names = tuple(CONTROLLER_NAMES.get(c.lower(), c) if isinstance(c, str) else c for c in controllers)
+    names = tuple(_known(c) for c in controllers)
     return Settings(runs=runs, controllers=names, **fields)
 
 
@@ -150,14 +159,19 @@ def _one_thread(settings: Settings) -> None:
         require("numba", "fast", purpose="the batched simulator's compiled engine").set_num_threads(1)
 
 
-def _worker_task(runner: Runner, settings: Settings, runs: list[int], after: object = ()) -> bytes:
-    """:func:`_task` on a Dask worker (``after``: the warm-ups' results, which it waits for)."""
+def _worker_task(runner: Runner, settings: Settings, runs: list[int], after: object = (), laws: tuple = ()) -> bytes:
+    """:func:`_task` on a Dask worker (``after``: the warm-ups' results, which it waits for).
+
+    ``laws``: the registry entries of the study's controllers, registered in the worker's
+    process if it lacks them (a user's own law, registered in the parent only).
+    """
+    registry.ensure(laws)
     _one_thread(settings)
     return _task(runner, settings, runs)
 
 
 def _warm_task(settings: Settings, part: str) -> None:
-    """:func:`~scara_pin.study.robustness_batched.warm_up` on a Dask worker."""
+    """:func:`~scara_pin.study.robustness.batched.warm_up` on a Dask worker."""
     _one_thread(settings)
     warm_up(settings, part)
 
@@ -193,10 +207,14 @@ def preflight(settings: Settings, nominal: object) -> None:
         return
     if settings.engine == "numba":
         require("numba", "fast", purpose="the batched simulator's compiled engine (engine='numba')")
+    for name in settings.controllers:
+        if registry.entry(name).law.batch is None:
+            expected = f"'simulate' for controller {name}"
+            raise InvalidInputError("engine", settings.engine, expected, "its law has no batch form")
     for name, law in batched_laws(settings, nominal).items():
         if settings.engine == "numba":
             try:
-                batched_numba.check_law(law, False)
+                numba_engine.check_law(law, False)
             except InvalidInputError:
                 expected = f"'numpy' or 'simulate' for controller {name}"
                 raise InvalidInputError("engine", settings.engine, expected, "numba does not run its law") from None
@@ -275,7 +293,7 @@ def run_study(
             (e.g. ``tqdm``).
         report: called last as ``report(table, out, written=manifest.add)``, returns the files
             it wrote (:func:`scara_pin.viz.robustness_report.write_report`).
-        runner: what runs one chunk (default :func:`~scara_pin.study.robustness_runs.run_chunk`,
+        runner: what runs one chunk (default :func:`~scara_pin.study.robustness.runs.run_chunk`,
             which runs the settings' ``engine``), or another callable with its interface.
         timeout: seconds to wait for ``scheduler`` [s].
 
@@ -333,7 +351,8 @@ def run_study(
             done: Iterable = ((c, _task(runner, settings, list(c))) for c in todo)
         else:
             warm = _warm_ups(client, settings, runner, nominal)
-            futures = {client.submit(_worker_task, runner, settings, list(c), warm, pure=False): c for c in todo}
+            laws = registry.entries(settings.controllers)
+            futures = {client.submit(_worker_task, runner, settings, list(c), warm, laws, pure=False): c for c in todo}
             done = ((futures[f], f.result()) for f in require("distributed", STUDY).as_completed(futures))
         for chunk, data in progress(done, total=len(todo)) if progress is not None else done:
             manifest.write(chunk_name(chunk), data)
@@ -379,14 +398,14 @@ def rerun(out: str | os.PathLike[str], run: int, controller: str) -> SimulationR
 
     Returns:
         The run's :class:`~scara_pin.sim.results.SimulationResult`;
-        :func:`~scara_pin.study.robustness_runs.score` of it gives the row's metrics: the same
+        :func:`~scara_pin.study.robustness.runs.score` of it gives the row's metrics: the same
         numbers for ``engine="simulate"``, the same to rounding for the batched engines
         (docs/batched.md: 1e-10 rad on the trajectory).
     """
     settings = load_settings(out)
     if isinstance(run, bool) or not isinstance(run, int) or not 0 <= run < settings.runs:
         raise InvalidInputError("run", run, f"a run index in [0, {settings.runs})")
-    name = CONTROLLER_NAMES.get(controller.lower(), controller) if isinstance(controller, str) else controller
+    name = _known(controller)
     if name not in settings.controllers:
         raise InvalidInputError("controller", controller, f"one of the study's {list(settings.controllers)}")
     nominal = load_scara()
