@@ -295,7 +295,7 @@ def test_a_header_that_lies_about_its_shape_allocates_nothing(tmp_path):
 
 
 def test_a_result_saved_by_save_inflates_within_the_default_ratio(tmp_path, scara):
-    """The default bound refuses none of save's files: a run at rest compresses most (≈ 65×)."""
+    """The default bound refuses none of save's files: a run at rest compresses most (≈ 65×; moving, ≈ 1.7×)."""
     import scara_pin as sp
     from scara_pin.control.references import hold
 

@@ -17,9 +17,10 @@ what :meth:`~SimulationResult.save` could have written, and refuses anything els
   shape agrees with its size in the archive; and the members take at most ``max_bytes`` once
   decompressed, by default the smaller of :data:`MAX_LOAD_BYTES` and
   max(:data:`INFLATION_FLOOR`, :data:`MAX_INFLATION` × the file's size). A 472 kB file that
-  inflated to 400 MB (a zip bomb) is refused unread; a result saved by save inflates about 30-65
-  times (measured on the SCARA, a moving run and one at rest), so the default refuses none of
-  them, and ``max_bytes`` reads a file known to be larger.
+  inflated to 400 MB (a zip bomb) is refused unread; a result saved by save inflates 1.5-1.8
+  times when the robot moves and up to about 65 times when it is at rest (constant arrays;
+  measured on the SCARA), so the default refuses none of them, and ``max_bytes`` reads a file
+  known to be larger.
 - **Then, against each other**: t is (N,), finite, strictly increasing by dt (within 1e-6
   relative); dt is finite and > 0; substeps an integer ≥ 1 (float64 holds it exactly, so
   ≤ 2⁵³); q and q_ref are (N, nq), v, τ, q̇_ref, q̈_ref and s are (N, nv) with 1 ≤ nv ≤ nq, x and
