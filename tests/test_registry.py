@@ -224,3 +224,29 @@ def test_the_cli_lists_the_registry(capsys):
     assert cli.main(["laws"]) == 0
     table = capsys.readouterr().out
     assert "Toy-PD" in table and "simulate only" in table and "CTC" in table
+
+
+def test_a_closed_pipe_ends_the_cli_quietly(monkeypatch, capsys):
+    """``scara-pin laws | head``: the reader gone, the CLI stops with 141 and no error message."""
+    import io
+    import os
+    import sys
+
+    from scara_pin import cli
+
+    read, write = os.pipe()
+
+    class Closed(io.TextIOBase):
+        def write(self, text):
+            raise BrokenPipeError(32, "Broken pipe")
+
+        def fileno(self):
+            return write
+
+    monkeypatch.setattr(sys, "stdout", Closed())
+    try:
+        assert cli.main(["laws"]) == 141
+    finally:
+        os.close(read)
+        os.close(write)
+    assert "error" not in capsys.readouterr().err

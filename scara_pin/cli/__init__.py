@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from collections.abc import Sequence
 
@@ -78,6 +79,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("scara-pin: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (`scara-pin laws | head`): stop quietly, as Unix tools do
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so that the interpreter's last flush does not fail again
+        return 141
     except ScaraPinError as exc:
         print(f"scara-pin: error: {one_line(exc)}", file=sys.stderr)
         return 2
