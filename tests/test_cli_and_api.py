@@ -50,21 +50,28 @@ def test_reproduce_command_writes_its_outputs(tmp_path, monkeypatch, capsys):
     from scara_pin._outputs import verify
     from scara_pin.cli import reproduce as reproduce_command
     from scara_pin.study import reproduction, scenarios
+    from scara_pin.study.parallel import Plan
 
     few = [s for s in scenarios.paper_scenarios() if s.experiment == "disturbance" and s.variant == "main"]
     monkeypatch.setattr(reproduction, "paper_scenarios", lambda: few)
-    swept = []  # the sweep over T and the real plant have their own tests; here, that they are called
-    monkeypatch.setattr(reproduce_command, "write_period_study", lambda out, *, written: swept.append(out) or [])
-    monkeypatch.setattr(reproduce_command, "write_real_plant_study", lambda out, *, written: swept.append(out) or [])
+    swept = []  # the sweep over T and the real plant have their own tests; here, that they are run and written
+
+    def study(phase):  # its plan (no runs) from the scenarios' records, then its files
+        plan = lambda records: Plan(phase, (), lambda _: len(records))  # noqa: E731
+        return reproduction.Study(plan=plan, write=lambda n, out, *, written: swept.append((n, out)) or [])
+
+    studies = [study("period sweep"), study("real plant")]
+    monkeypatch.setattr(reproduce_command, "full_studies", lambda: studies)
     readme = tmp_path / "README.md"
     readme.write_text(f"intro\n{readme_blocks()}rest\n")
-    assert main(["reproduce", "--out", str(tmp_path / "out"), "--quiet", "--update-readme", str(readme)]) == 0
+    argv = ["reproduce", "--out", str(tmp_path / "out"), "--quiet", "--workers", "0", "--update-readme", str(readme)]
+    assert main(argv) == 0
     out = capsys.readouterr().out
     assert "| disturbance | main | peak-to-peak joint error [rad]" in out
     names = ["manifest.json", "results.md", "results.json", "model.json", "fig14_ctc_disturbance.png"]
     for name in [*names, "between_ticks_disturbance_main.png"]:
         assert (tmp_path / "out" / name).is_file(), name
-    assert swept == [tmp_path / "out"] * 2  # the full study (no --scenarios): the sweep over T and the real plant
+    assert swept == [(len(few), tmp_path / "out")] * 2  # the full study (no --scenarios): the sweep, the real plant
     files = len(list((tmp_path / "out").iterdir()))  # 4 + the 12 paper figures + the between-ticks one
     assert files == 17 and out.splitlines()[-1] == (
         f"wrote {files} files to {tmp_path / 'out'}/ (manifest.json, model.json, results.md, results.json, figures)"

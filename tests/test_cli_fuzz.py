@@ -32,7 +32,7 @@ from scara_pin.viz import paper_figures
 
 OPTIONS = {
     "summary": ["--json"],
-    "reproduce": ["--out", "--quiet", "--update-readme", "--scenarios"],
+    "reproduce": ["--out", "--quiet", "--update-readme", "--scenarios", "--workers"],
     "check-regressor": ["--json"],
     "urdf": ["--out", "--check"],
     "verify": [],
@@ -126,8 +126,7 @@ def sandbox(tmp_path):
         mp.chdir(tmp_path)
         mp.setattr(reproduction, "run_all", lambda *args, **kwargs: [])
         mp.setattr(paper_figures, "write_figures", lambda records, out, *, written=None: [])
-        mp.setattr(cli.reproduce, "write_period_study", lambda out, *, written=None: [])
-        mp.setattr(cli.reproduce, "write_real_plant_study", lambda out, *, written=None: [])
+        mp.setattr(cli.reproduce, "full_studies", lambda: [])
         mp.setattr(regressor_report, "main_check_regressor", lambda json_output=False: 0)
         mp.setattr(scara_urdf, "packaged_urdf_path", lambda: tmp_path / "packaged" / "scara.urdf")
         mp.setattr(cli.view, "_cmd_view", lambda args: 0)

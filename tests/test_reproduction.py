@@ -19,8 +19,9 @@ from scara_pin.viz.paper_figures import write_figures
 
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory):
+    """Every scenario, on two worker processes (the numbers are the serial ones: tests/test_parallel.py)."""
     out = tmp_path_factory.mktemp("results")
-    return out, reproduce(out, figures=write_figures)
+    return out, reproduce(out, figures=write_figures, workers=2)
 
 
 def test_every_scenario_runs_and_stays_finite(reproduction):

@@ -177,14 +177,13 @@ def test_period_figure_and_files(scara, tmp_path):
     pytest.importorskip("matplotlib")
     from matplotlib.figure import Figure
 
-    from scara_pin.cli.reproduce import write_period_study
     from scara_pin.viz import period_figure
 
     seen = []
-    paths = write_period_study(
-        tmp_path, controllers={"CTC": ctc}, nominal=scara, periods=(1e-3, 2e-3), duration=0.6, window=(0.5, 0.6),
-        written=seen.append,
-    )  # fmt: skip
+    study = sampling.period_study(
+        controllers={"CTC": ctc}, nominal=scara, periods=(1e-3, 2e-3), duration=0.6, window=(0.5, 0.6)
+    )
+    paths = period_figure.write_period_report(*study, tmp_path, written=seen.append)
     assert seen == paths and [p.name for p in paths] == ["period_sweep.png", "period_sweep.md", "period_sweep.json"]
     assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     data = json.loads(paths[2].read_text())

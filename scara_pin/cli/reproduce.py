@@ -1,8 +1,10 @@
 """``scara-pin reproduce``: the paper's study, its figures, and (the full run) the sweep over T and the real plant.
 
-The studies run in :mod:`scara_pin.study` and their files are drawn by :mod:`scara_pin.viz`, which
-never runs one: :func:`write_period_study` and :func:`write_real_plant_study` join the two for the
-full run (this package is the only layer above both).
+The studies run in :mod:`scara_pin.study` (:func:`scara_pin.study.reproduction.reproduce`, on
+``--workers`` processes) and their files are drawn by :mod:`scara_pin.viz`, which never runs
+one; this package is the only layer above both, so it hands the drawing functions to the run.
+Each phase shows a tqdm bar on stderr (the extra ``progress``; ``--quiet`` shows none): the
+scenarios, the figures, the sweep over T and the real plant.
 """
 
 from __future__ import annotations
@@ -11,85 +13,78 @@ import argparse
 import functools
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from ._common import path_argument
 
 if TYPE_CHECKING:
-    from ..study.real_plant import RealRun
+    from ..study.reproduction import Study
+
+#: Worker processes of ``scara-pin reproduce`` by default: the 2 cores the run is timed on.
+DEFAULT_WORKERS = 2
 
 
-def write_period_study(
-    out: str | Path, *, written: Callable[[Path], object] | None = None, **options: Any
-) -> list[Path]:
-    """Run the period study and write ``period_sweep.png``, ``period_sweep.md``, ``period_sweep.json``.
+def _figures_with_bar(tqdm: Callable | None) -> Callable:
+    """The paper's figures (:func:`~scara_pin.viz.paper_figures.write_figures`), a bar advancing by file."""
+    from ..study.scenarios import PAPER_FIGURES
+    from ..viz.between_ticks import check_records
+    from ..viz.paper_figures import write_figures
 
-    The study is :func:`scara_pin.study.sampling.period_study` (by default its quick study,
-    :data:`~scara_pin.study.sampling.QUICK`: the 1.2 s circle, T from 0.25 to 2 ms, the four
-    controllers of :func:`~scara_pin.study.sampling.default_controllers`); the files are
-    :func:`scara_pin.viz.period_figure.write_period_report`'s, each written atomically.
+    def figures(records: Sequence, out: Path, *, written: Callable[[Path], object]) -> list[Path]:
+        if tqdm is None:
+            return write_figures(records, out, written=written)
+        bar = tqdm(total=2 * len(PAPER_FIGURES) + len(check_records(records)), desc="figures", unit="file")
 
-    Args:
-        out: the directory to write into (it exists).
-        written: called with each path as soon as its file is in place (``Manifest.add``).
-        **options: ``controllers``, ``nominal``, ``periods``, ``duration``, ``window`` of
-            :func:`~scara_pin.study.sampling.period_study`.
+        def done(path: Path) -> None:
+            written(path)
+            bar.update(1)
+
+        try:
+            return write_figures(records, out, written=done)
+        finally:
+            bar.close()
+
+    return figures
+
+
+def full_studies() -> list[Study]:
+    """The full run's studies beside the scenarios: the sweep over T and the real plant, drawn by viz.
+
+    The sweep is :func:`scara_pin.study.sampling.period_plan`'s quick study
+    (:data:`~scara_pin.study.sampling.QUICK`: the 1.2 s circle, T from 0.25 to 2 ms, the
+    controllers of :func:`~scara_pin.study.sampling.default_controllers`, and their stability
+    limits), written by :func:`scara_pin.viz.period_figure.write_period_report`; the real plant
+    is :func:`scara_pin.study.real_plant.real_plant_plan`, its ideal runs the scenarios', written
+    by :func:`scara_pin.viz.real_plant_figure.write_real_plant_report`.
 
     Returns:
-        The paths written.
-
-    Raises:
-        MissingDependencyError: matplotlib is not installed (extra ``plots``), before the run.
-        OSError: a file cannot be written.
+        Two :class:`scara_pin.study.reproduction.Study` objects.
     """
-    from .._optional import require
-    from ..study.sampling import period_study
+    from ..study.real_plant import real_plant_plan
+    from ..study.reproduction import Study
+    from ..study.sampling import period_plan
     from ..viz.period_figure import write_period_report
-
-    require("matplotlib.figure", "plots", purpose="the period study's figure")
-    sweep, limits = period_study(**options)
-    return write_period_report(sweep, limits, out, written=written)
-
-
-def write_real_plant_study(
-    out: str | Path, *, written: Callable[[Path], object] | None = None, runs: Sequence[RealRun] | None = None
-) -> list[Path]:
-    """Run the real-plant study (or take ``runs``) and write its PNG, Markdown and JSON into ``out``.
-
-    Args:
-        out: the directory (it exists).
-        written: called with each path as soon as its file is in place (``Manifest.add``).
-        runs: the runs (default: :func:`~scara_pin.study.real_plant.run_real_plant`, about a
-            minute and a half on 2 cores).
-
-    Returns:
-        The paths written (:func:`scara_pin.viz.real_plant_figure.write_real_plant_report`).
-
-    Raises:
-        MissingDependencyError: matplotlib is not installed (extra ``plots``), before the run.
-        OSError: a file cannot be written.
-    """
-    from .._optional import require
-    from ..study.real_plant import run_real_plant
     from ..viz.real_plant_figure import write_real_plant_report
 
-    require("matplotlib.figure", "plots", purpose="the real-plant study's figure")
-    runs = list(run_real_plant() if runs is None else runs)
-    return write_real_plant_report(runs, out, written=written)
+    def period_files(result: tuple, out: Path, *, written: Callable[[Path], object]) -> list[Path]:
+        return write_period_report(*result, out, written=written)
+
+    return [
+        Study(plan=lambda records: period_plan(), write=period_files),
+        Study(plan=lambda records: real_plant_plan(known=records), write=write_real_plant_report),
+    ]
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .._optional import require
     from ..exceptions import InvalidInputError
     from ..study import reproduction
-    from ..viz.paper_figures import write_figures
 
     # Everything that can be checked is checked before the runs, not after them.
     require("matplotlib.figure", "plots", purpose="scara-pin reproduce (the figures)")
-    progress = None
+    tqdm = None
     if not args.quiet:
-        tqdm = require("tqdm", "progress", purpose="scara-pin reproduce's progress bar (or pass --quiet)").tqdm
-        progress = functools.partial(tqdm, desc="scenarios", unit="run")
+        tqdm = require("tqdm", "progress", purpose="scara-pin reproduce's progress bars (or pass --quiet)").tqdm
     scenarios = None
     if args.scenarios:
         if args.update_readme:
@@ -106,20 +101,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         except InvalidInputError as exc:
             raise InvalidInputError("--update-readme", exc.value, exc.expected, exc.detail) from None
 
-    def figures(records: Sequence, out: Path, *, written: Callable[[Path], object]) -> list[Path]:
-        """The paper's figures, explicit against implicit; for the full study the sweep over T and the real plant."""
-        paths = write_figures(records, out, written=written)
-        if scenarios is None:
-            paths += write_period_study(out, written=written)
-            paths += write_real_plant_study(out, written=written)
-        return paths
-
     report = reproduction.reproduce(
         args.out,
-        progress=progress,
+        progress=None if tqdm is None else functools.partial(tqdm, unit="run"),
         scenarios=scenarios,
-        figures=figures,
+        figures=_figures_with_bar(tqdm),
+        studies=full_studies() if scenarios is None else (),  # the full study: the sweep over T, the real plant
         settings={"cli": {"out": args.out, "scenarios": args.scenarios, "update_readme": args.update_readme}},
+        workers=args.workers,
     )
     print(report["table"])
     print(report["controllers_table"])
@@ -131,11 +120,29 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _workers(text: str) -> int:
+    """``--workers``: an integer ≥ 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {text!r}")
+    return value
+
+
 def add_reproduce(sub: argparse._SubParsersAction) -> None:
     """Add ``scara-pin reproduce`` to the subcommands ``sub``."""
     p = sub.add_parser("reproduce", help="run the paper's study and write its results")
     p.add_argument("--out", default="results", type=path_argument, help="output directory [results]")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument(
+        "--workers",
+        type=_workers,
+        default=DEFAULT_WORKERS,
+        metavar="N",
+        help=f"worker processes for the runs, 0 for this process only (the same numbers) [{DEFAULT_WORKERS}]",
+    )
     p.add_argument(
         "--update-readme",
         metavar="README",

@@ -23,29 +23,43 @@ Scored between the ticks (:mod:`scara_pin.sim.metrics`): the circle's stationary
 the corner error (1.4–1.9 s), and the chattering columns of :func:`~scara_pin.study.tables.chattering`.
 A run that diverges, leaves a joint limit or whose implicit step fails is recorded as such, with
 the time and the reason, not dropped.
+
+Every run is independent (:func:`real_plant_plan`: one task a run, for worker processes,
+:mod:`~scara_pin.study.parallel`). Two kinds are not run twice when their run is already there
+(``known``, the reproduction's main scenarios): the ideal loop (``none``, paper's gains) is
+the main scenario itself, and the saturated loop of a run whose torque stays inside the effort
+limits at every tick is that run, tick for tick (clipping inside the limits changes nothing), so
+it is scored from it. The compensated runs share their predictor's reference: it is evaluated
+once a time per process (:func:`compensated`), the same values as evaluating it in every run.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import dataclasses
+import functools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
+
+import numpy as np
 
 from ..control import registry
 from ..control.controller import Controller
 from ..control.references import JointReference
 from ..exceptions import ImplicitSolverError, InvalidInputError, SimulationDivergedError
 from ..model.robot import Robot
-from ..model.scara import load_real_scara, load_scara
+from ..sim import actuators
 from ..sim.actuators import TorqueLimit
 from ..sim.metrics import corner_error, stationary_error
 from ..sim.results import SimulationResult
 from ..sim.sensors import Encoder
+from . import parallel
 from .delayed_loop import CTC_DELAY_KV
+from .parallel import Plan, Progress, Task
 from .predictor import Predictive
 from .scenarios import COMPARED, Scenario, make_controller, paper_scenarios, run_scenario
-from .tables import chattering
+from .tables import Record, chattering
 
 #: The effects, in the table's order (module docstring).
 EFFECTS = ("none", "friction", "saturation", "quantisation", "delay", "quantisation+delay", "all")
@@ -99,11 +113,43 @@ def _options(effect: str) -> dict:
     return out
 
 
+class _Remembered:
+    """A reference evaluated once a time: ``reference(t)``'s arrays for each float t, kept, returned as copies.
+
+    The predictor of every compensated run on one path asks for the reference at the same
+    times (t_k + T); the values are those of the first call, bit for bit, at the cost of a
+    dictionary look-up and three copies (each caller gets its own arrays).
+    """
+
+    def __init__(self, reference: JointReference) -> None:
+        self._reference = reference
+        self._values: dict[float, tuple[np.ndarray, ...]] = {}
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if type(t) is not float:  # an array of times, say: not remembered
+            return self._reference(t)
+        values = self._values.get(t)
+        if values is None:
+            values = self._values[t] = tuple(np.array(x, dtype=float) for x in self._reference(t))
+        q, v, a = (x.copy() for x in values)
+        return q, v, a
+
+
+@functools.lru_cache(maxsize=8)
+def _predicted_reference(nominal: Robot, path: object, elbow: str) -> _Remembered:
+    """The compensated runs' reference of one path, shared by them in this process (:class:`_Remembered`)."""
+    return _Remembered(JointReference(robot=nominal, path=path, elbow=elbow))
+
+
 def compensated(nominal: Robot, scenario: Scenario, controller: Controller) -> Controller:
-    """The delay rule: CTC retuned (K_v*), every law predicted one period ahead."""
+    """The delay rule: CTC retuned (K_v*), every law predicted one period ahead.
+
+    The predictor's reference (the scenario's path on ``nominal``) is evaluated once a time in
+    this process and shared by the compensated runs of the same path (module docstring).
+    """
     if scenario.controller == "CTC":
         controller = registry.build("CTC", nominal, dt=scenario.dt, kv=CTC_DELAY_KV)
-    reference = JointReference(robot=nominal, path=scenario.path, elbow=scenario.elbow)
+    reference = _predicted_reference(nominal, scenario.path, scenario.elbow)
     return Predictive(controller, nominal, reference, dt=scenario.dt, delay=1, horizon=scenario.duration)
 
 
@@ -112,13 +158,104 @@ def _score(setup: str, result: SimulationResult) -> tuple[float, float]:
     return metric(result), metric(result, signal="ticks")
 
 
+def _scored(label: tuple[str, str, str, str], result: SimulationResult) -> RealRun:
+    """The run of ``label`` (setup, effect, controller, gains) from its simulation."""
+    between, ticks = _score(label[0], result)
+    return RealRun(*label, between, ticks, chattering(result), None)
+
+
+def _run(setup: str, effect: str, controller: str, gains: str, nominal: Robot | None) -> RealRun:
+    """One run of the study: a task of :func:`real_plant_plan` (``nominal`` None: this process's SCARA)."""
+    nominal = nominal or parallel.scara()
+    plant = parallel.scara(real=True) if effect in ("friction", "all") else nominal
+    scenario = setup_scenario(setup, controller)
+    ctrl = make_controller(nominal, scenario, plant)
+    if gains == "compensated":
+        ctrl = compensated(nominal, scenario, ctrl)
+    try:
+        res = run_scenario(scenario, nominal, controller=ctrl, plant=plant.copy(name="plant"), **_options(effect))
+    except (SimulationDivergedError, ImplicitSolverError) as exc:
+        return RealRun(setup, effect, controller, gains, None, None, None, str(exc))
+    return _scored((setup, effect, controller, gains), res)
+
+
+def inside_limits(result: SimulationResult, plant: Robot) -> bool:
+    """Every torque of ``result``'s ticks within ``plant``'s effort limits (:attr:`TorqueLimit.MODEL`), bounds included.
+
+    Then the same run with ``torque_limit=TorqueLimit.MODEL`` is the same run, tick for tick:
+    the simulator clips τ to [−limit, limit], which leaves such a τ as it is.
+    """
+    limit = actuators.torque_limit(plant, TorqueLimit.MODEL)
+    return bool(np.all(np.abs(result.tau) <= limit))
+
+
+def _labels(effects: Sequence[str], setups: Sequence[str], controllers: Sequence[str]) -> list[tuple[str, ...]]:
+    """Every (setup, effect, controller, gains) of the study, in its order."""
+    return [
+        (setup, effect, name, gains)
+        for setup in setups
+        for effect in effects
+        for name in controllers
+        for gains in ["paper"] + (["compensated"] if effect in DELAYED else [])
+    ]
+
+
+def _assemble(labels: list, done: dict, todo: list, results: Sequence[RealRun]) -> list[RealRun]:
+    runs = dict(done) | dict(zip(todo, results))
+    return [runs[label] for label in labels]
+
+
+def real_plant_plan(
+    effects: Sequence[str] = EFFECTS,
+    setups: Sequence[str] = SETUPS,
+    controllers: Sequence[str] = COMPARED,
+    *,
+    nominal: Robot | None = None,
+    known: Sequence[Record] = (),
+) -> Plan[list[RealRun]]:
+    """:func:`run_real_plant` as a phase of independent runs (:mod:`~scara_pin.study.parallel`).
+
+    Arguments as :func:`run_real_plant`'s (a ``nominal`` given: this process only). The runs
+    ``known`` answers (module docstring) are scored here at once and are not tasks.
+
+    Raises:
+        InvalidInputError: an unknown effect or setup (``argument`` names which).
+    """
+    for name, values, allowed in (("effects", effects, EFFECTS), ("setups", setups, SETUPS)):
+        bad = [v for v in values if v not in allowed]
+        if bad or not values:
+            raise InvalidInputError(name, list(values), f"a non-empty list of {allowed}")
+    labels = _labels(effects, setups, controllers)
+    done: dict[tuple, RealRun] = {}
+    for record in known:
+        for setup in setups:
+            for name in controllers:
+                if record.scenario != setup_scenario(setup, name):
+                    continue
+                ideal, saturated = (setup, "none", name, "paper"), (setup, "saturation", name, "paper")
+                if ideal in labels:
+                    done[ideal] = _scored(ideal, record.result)
+                if saturated in labels and inside_limits(record.result, nominal or parallel.scara()):
+                    done[saturated] = _scored(saturated, record.result)
+    todo = [label for label in labels if label not in done]
+    compensated_cost = 2.0  # the predictor integrates the model too: about twice a run's time
+    tasks = tuple(
+        Task(_run, (*label, nominal), cost=setup_scenario(label[0], label[2]).duration
+             * (compensated_cost if label[3] == "compensated" else 1.0))
+        for label in todo
+    )  # fmt: skip
+    return Plan("real plant", tasks, functools.partial(_assemble, labels, done, todo), local=nominal is not None)
+
+
 def run_real_plant(
     effects: Sequence[str] = EFFECTS,
     setups: Sequence[str] = SETUPS,
     controllers: Sequence[str] = COMPARED,
     *,
     nominal: Robot | None = None,
-    progress: Callable[[str], object] | None = None,
+    known: Sequence[Record] = (),
+    progress: Progress | None = None,
+    executor: concurrent.futures.Executor | None = None,
 ) -> list[RealRun]:
     """Run the study (module docstring): every (setup, effect, controller) with the paper's gains.
 
@@ -128,45 +265,25 @@ def run_real_plant(
         effects: of :data:`EFFECTS`.
         setups: of :data:`SETUPS`.
         controllers: scenario controller names (default every compared one).
-        nominal: the controllers' model (default :func:`~scara_pin.model.scara.load_scara`).
-        progress: called with each run's label before it runs.
+        nominal: the controllers' model (default :func:`~scara_pin.model.scara.load_scara`);
+            only without an executor.
+        known: scored runs of the main scenarios on this nominal model (the reproduction's
+            records, :func:`scara_pin.study.reproduction.run_all`): the ideal runs and the
+            saturated ones they answer are taken from them (module docstring), not run again.
+        progress: the bar, ``progress(total=n, desc="real plant")`` (e.g. ``tqdm.tqdm``), over
+            the runs made.
+        executor: runs them (:func:`scara_pin.study.parallel.workers`); None: here, in order.
+            The same numbers either way.
 
     Returns:
         The runs, in order.
 
     Raises:
-        InvalidInputError: an unknown effect or setup (``argument`` names which).
+        InvalidInputError: an unknown effect or setup (``argument`` names which), ``nominal``
+            with an executor.
     """
-    for name, values, allowed in (("effects", effects, EFFECTS), ("setups", setups, SETUPS)):
-        bad = [v for v in values if v not in allowed]
-        if bad or not values:
-            raise InvalidInputError(name, list(values), f"a non-empty list of {allowed}")
-    nominal = nominal or load_scara()
-    real = load_real_scara()
-    out = []
-    for setup in setups:
-        for effect in effects:
-            plant = real if effect in ("friction", "all") else nominal
-            for name in controllers:
-                scenario = setup_scenario(setup, name)
-                variants = ["paper"] + (["compensated"] if effect in DELAYED else [])
-                for gains in variants:
-                    label = f"{setup}/{effect}/{name}/{gains}"
-                    if progress is not None:
-                        progress(label)
-                    ctrl = make_controller(nominal, scenario, plant)
-                    if gains == "compensated":
-                        ctrl = compensated(nominal, scenario, ctrl)
-                    try:
-                        res = run_scenario(
-                            scenario, nominal, controller=ctrl, plant=plant.copy(name="plant"), **_options(effect)
-                        )
-                    except (SimulationDivergedError, ImplicitSolverError) as exc:
-                        out.append(RealRun(setup, effect, name, gains, None, None, None, str(exc)))
-                        continue
-                    between, ticks = _score(setup, res)
-                    out.append(RealRun(setup, effect, name, gains, between, ticks, chattering(res), None))
-    return out
+    plan = real_plant_plan(effects, setups, controllers, nominal=nominal, known=known)
+    return parallel.run(plan, executor, progress)
 
 
 def _fmt(x: float | None) -> str:
@@ -239,7 +356,9 @@ __all__ = [
     "RealRun",
     "best_by_effect",
     "compensated",
+    "inside_limits",
     "real_plant_json",
+    "real_plant_plan",
     "render_real_plant_table",
     "run_real_plant",
     "setup_scenario",

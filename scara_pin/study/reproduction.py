@@ -8,24 +8,37 @@ The output directory is written through :mod:`scara_pin._outputs`: ``manifest.js
 ("incomplete"), then model.json, results.md, results.json and the figures, each to a temporary
 name renamed into place, and the manifest last ("complete", with every file's SHA-256).
 ``scara-pin verify DIR`` checks a directory against it.
+
+The full run (``scara-pin reproduce`` without ``--scenarios``) adds two :class:`Study` objects:
+the sweep over the period (:mod:`~scara_pin.study.sampling`) and the real plant
+(:mod:`~scara_pin.study.real_plant`, whose ideal runs are the main scenarios', not run twice).
+Every run of the three is independent, so :func:`reproduce` hands them to ``workers`` processes
+(:mod:`~scara_pin.study.parallel`): the scenarios first, the studies' runs as soon as the
+scenarios are in, and it draws the figures here while the workers run. Each phase has its
+progress bar; the numbers are the same bits as a run in one process (tests/test_parallel.py).
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import fnmatch
 import logging
 import math
 import os
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 from .. import _json as strict_json
 from .. import _outputs
+from ..control import registry
 from ..exceptions import InvalidInputError
 from ..model.robot import Robot
-from ..model.scara import load_scara, scara_summary
+from ..model.scara import scara_summary
 from ..sim.metrics import SETTLED_HOLD
+from . import parallel
+from .parallel import Plan, Progress, Task
 from .scenarios import PAPER_RESULTS, Scenario, paper_scenarios, run_scenario, score
 from .tables import README_VARIANTS, Record, chattering, render_controllers_table, render_table, timing
 
@@ -47,30 +60,64 @@ FIGURE_WINDOWS = {
 }
 
 
+def _record(scenario: Scenario, nominal: Robot | None, laws: tuple[registry.Entry, ...]) -> Record:
+    """One scenario run and scored, between and at the ticks: a task of :func:`scenario_plan`.
+
+    Args:
+        scenario: the scenario.
+        nominal: the controller's nominal SCARA, or None for this process's
+            (:func:`~scara_pin.study.parallel.scara`).
+        laws: the registry entries of the scenarios' laws, registered here if this process
+            lacks them (a worker, and a law the caller registered).
+    """
+    registry.ensure(laws)
+    log.info("running %s", scenario.name)
+    res = run_scenario(scenario, nominal or parallel.scara())
+    return Record(
+        scenario=scenario, result=res, scores=score(scenario, res), tick_scores=score(scenario, res, signal="ticks")
+    )
+
+
+def scenario_plan(scenarios: Sequence[Scenario] | None = None, nominal: Robot | None = None) -> Plan[list[Record]]:
+    """The scenarios as a phase of independent runs (:mod:`~scara_pin.study.parallel`), the longest first.
+
+    Args:
+        scenarios: the scenarios to run (default :func:`~scara_pin.study.scenarios.paper_scenarios`).
+        nominal: the controller's nominal SCARA (default: each process's
+            :func:`~scara_pin.model.scara.load_scara`); a robot given runs in this process only.
+
+    Returns:
+        The plan; its result is one :class:`Record` per scenario, in order.
+    """
+    scenarios = list(paper_scenarios() if scenarios is None else scenarios)
+    laws = registry.entries(dict.fromkeys(sc.controller for sc in scenarios))
+    tasks = tuple(Task(_record, (sc, nominal, laws), cost=sc.duration / sc.dt) for sc in scenarios)
+    return Plan("scenarios", tasks, list, local=nominal is not None)
+
+
 def run_all(
     scenarios: Sequence[Scenario] | None = None,
     nominal: Robot | None = None,
-    progress: Callable[[Iterable], Iterable] | None = None,
+    progress: Progress | None = None,
+    executor: concurrent.futures.Executor | None = None,
 ) -> list[Record]:
     """Run and score ``scenarios`` (default :func:`~scara_pin.study.scenarios.paper_scenarios`).
 
     Args:
         scenarios: the scenarios to run, in order.
-        nominal: the controller's nominal SCARA (default :func:`~scara_pin.model.scara.load_scara`).
-        progress: wraps the iteration (e.g. ``tqdm.tqdm``) to show progress.
+        nominal: the controller's nominal SCARA (default :func:`~scara_pin.model.scara.load_scara`);
+            only without an executor (a robot does not cross processes).
+        progress: the phase's bar, ``progress(total=n, desc="scenarios")`` (e.g. ``tqdm.tqdm``).
+        executor: runs the scenarios (e.g. :func:`scara_pin.study.parallel.workers`); None: here,
+            in order.
 
     Returns:
-        One :class:`Record` per scenario, in order.
+        One :class:`Record` per scenario, in order, the same numbers with or without an executor.
+
+    Raises:
+        InvalidInputError: ``nominal`` given with an executor.
     """
-    nominal = nominal or load_scara()
-    scenarios = list(paper_scenarios() if scenarios is None else scenarios)
-    items = progress(scenarios) if progress else scenarios
-    out = []
-    for sc in items:
-        log.info("running %s", sc.name)
-        res = run_scenario(sc, nominal)
-        out.append(Record(scenario=sc, result=res, scores=score(sc, res), tick_scores=score(sc, res, signal="ticks")))
-    return out
+    return parallel.run(scenario_plan(scenarios, nominal), executor, progress)
 
 
 def _figure(key: str, value: float | None, reason: str) -> dict:
@@ -183,6 +230,25 @@ class FigureWriter(Protocol):
         """
 
 
+@dataclass(frozen=True, kw_only=True)
+class Study:
+    """A study that :func:`reproduce` runs beside the scenarios, on the same workers, and writes after them.
+
+    E.g. the sweep over T and the real plant of ``scara-pin reproduce``
+    (:func:`scara_pin.cli.reproduce.full_studies`).
+
+    Attributes:
+        plan: the scenarios' records → the study's :class:`~scara_pin.study.parallel.Plan`
+            (the real plant takes its ideal runs from them); built once the scenarios are in.
+        write: called as ``write(result, out, written=manifest.add)`` with the plan's result,
+            after the figures; writes the study's files (each atomically, each recorded as it
+            is written) and returns their paths.
+    """
+
+    plan: Callable[[Sequence[Record]], Plan[Any]]
+    write: Callable[..., Sequence[Path]]
+
+
 def select_scenarios(patterns: Sequence[str], scenarios: Sequence[Scenario] | None = None) -> list[Scenario]:
     """The scenarios whose names match any of ``patterns`` (shell-style: ``"circle/*"``), in order.
 
@@ -211,10 +277,12 @@ def select_scenarios(patterns: Sequence[str], scenarios: Sequence[Scenario] | No
 def reproduce(
     out: str | os.PathLike[str],
     *,
-    progress: Callable[[Iterable], Iterable] | None = None,
+    progress: Progress | None = None,
     scenarios: Sequence[Scenario] | None = None,
     figures: FigureWriter | None = None,
+    studies: Sequence[Study] = (),
     settings: Mapping[str, object] | None = None,
+    workers: int = 0,
 ) -> dict:
     """Run everything and write ``out``: manifest.json, model.json, results.md, results.json, figures.
 
@@ -223,24 +291,35 @@ def reproduce(
     and renamed into place. A run killed or failing midway leaves whole files and an
     "incomplete" manifest; files of an earlier run in ``out`` stay until overwritten.
 
+    With ``workers`` processes (:func:`scara_pin.study.parallel.workers`) the scenarios run on
+    them, then the studies' runs, all handed over as soon as the scenarios are in, while this
+    process writes the results and draws the figures; with 0 everything runs here, phase after
+    phase. The numbers are the same either way.
+
     Args:
         out: the output directory (created).
-        progress: wraps the iteration over the scenarios (see :func:`run_all`).
+        progress: the phases' bars, ``progress(total=n, desc=phase)`` (e.g. ``tqdm.tqdm``):
+            "scenarios", then each study's (:attr:`Study.plan`'s phase).
         scenarios: what to run (default every scenario of the paper).
         figures: called as ``figures(records, out, written=manifest.add)`` after the runs to
             write the figures (each one atomically, each recorded in the manifest as it is
             written); its paths are listed in ``files``.
             ``scara-pin reproduce`` passes :func:`scara_pin.viz.paper_figures.write_figures`
             (the paper's Figs. 4–15).
+        studies: more studies run beside the scenarios and written after the figures
+            (:class:`Study`).
         settings: more plain data for the manifest's ``settings`` (the command line, say).
+        workers: worker processes (0: this process only).
 
     Returns:
-        {"records": [...], "table": str, "files": [paths, the manifest last]}.
+        {"records": [...], "table": str, "controllers_table": str, "files": [paths, the manifest last]}.
 
     Raises:
+        InvalidInputError: ``workers`` is not an integer in [0, 64].
         OSError: ``out`` cannot be created or written (``filename`` names the file).
     """
     scenarios = list(paper_scenarios() if scenarios is None else scenarios)
+    parallel.check_workers(workers)
     manifest = _outputs.begin(
         out,
         {
@@ -252,19 +331,23 @@ def reproduce(
     )
     out = manifest.directory
     files = [manifest.write("model.json", strict_json.dumps(scara_summary(), name="model.json", indent=2) + "\n")]
-    records = run_all(scenarios, progress=progress)
-    table = render_table(records)
-    text = (
-        "# Reproduction of Muñoz, Gaviria & Vivas (CIM'07)\n\n"
-        "## The paper's metrics\n\nOurs between the ticks (10 points a tick), the value at the ticks beside it "
-        "where it prints differently.\n\n" + table + "\n## Every controller, with the chattering columns\n\n"
-        "Worst joint of each column (j1…j4), over 0.5 s to the end (scara_pin.study.tables).\n\n"
-        + render_controllers_table(records)
-    )
-    files.append(manifest.write("results.md", text))
-    files.append(manifest.write("results.json", results_json_text(records)))
-    if figures is not None:
-        files.extend(figures(records, out, written=manifest.add))
+    with parallel.workers(workers) as executor:
+        records = run_all(scenarios, progress=progress, executor=executor)
+        running = [(study, parallel.submit(study.plan(records), executor)) for study in studies]
+        table = render_table(records)
+        text = (
+            "# Reproduction of Muñoz, Gaviria & Vivas (CIM'07)\n\n"
+            "## The paper's metrics\n\nOurs between the ticks (10 points a tick), the value at the ticks beside it "
+            "where it prints differently.\n\n" + table + "\n## Every controller, with the chattering columns\n\n"
+            "Worst joint of each column (j1…j4), over 0.5 s to the end (scara_pin.study.tables).\n\n"
+            + render_controllers_table(records)
+        )
+        files.append(manifest.write("results.md", text))
+        files.append(manifest.write("results.json", results_json_text(records)))
+        if figures is not None:
+            files.extend(figures(records, out, written=manifest.add))
+        for study, run in running:
+            files.extend(study.write(run.gather(progress), out, written=manifest.add))
     files.append(manifest.finish())
     controllers = render_controllers_table(records, README_VARIANTS)
     return {"records": records, "table": table, "controllers_table": controllers, "files": files}

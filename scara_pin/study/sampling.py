@@ -19,9 +19,10 @@ its stable runs (:func:`error_order`): e ∝ T^n. The linearised loop's stabilit
 
 from __future__ import annotations
 
+import concurrent.futures
 import functools
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,11 +32,12 @@ from ..control import registry
 from ..control.controller import Controller
 from ..exceptions import ImplicitSolverError, InvalidInputError, SimulationDivergedError
 from ..model.robot import Robot
-from ..model.scara import load_scara
 from ..sim import chatter
 from ..sim.metrics import STATIONARY_WINDOW, stationary_error
 from ..sim.simulator import GRID_TOLERANCE
+from . import parallel
 from .limit_check import TimedController
+from .parallel import Plan, Progress, Task
 from .sampled_loop import ControllerFactory, StabilityLimit, stability_limit
 from .scenarios import Scenario, run_scenario, with_changes
 
@@ -200,7 +202,11 @@ def check_periods(periods: object, duration: float) -> tuple[float, ...]:
     return tuple(sorted(set(arr.tolist())))
 
 
-def _score(name: str, scenario: Scenario, nominal: Robot, factory: ControllerFactory, window: tuple) -> PeriodRun:
+def _score(
+    name: str, scenario: Scenario, nominal: Robot | None, factory: ControllerFactory, window: tuple
+) -> PeriodRun:
+    """One controller at one period, scored (a task of :func:`sweep_plan`; ``nominal`` None: this process's)."""
+    nominal = nominal or parallel.scara()
     t = scenario.dt
     clock = TimedController(factory(nominal, t))
     try:
@@ -223,34 +229,19 @@ def _score(name: str, scenario: Scenario, nominal: Robot, factory: ControllerFac
     )
 
 
-def sweep_period(
-    controllers: Mapping[str, ControllerFactory] | None = None,
-    periods: Sequence[float] = DEFAULT_PERIODS,
-    *,
-    nominal: Robot | None = None,
-    duration: float = 3.0,
-    window: tuple[float, float] = STATIONARY_WINDOW,
-    progress: Callable[[str, float], object] | None = None,
-) -> PeriodSweep:
-    """Run every controller on the paper's circle at every period (module docstring).
+def _limit(factory: ControllerFactory, nominal: Robot | None) -> StabilityLimit:
+    """:func:`~scara_pin.study.sampled_loop.stability_limit` as a task (``nominal`` None: this process's)."""
+    return stability_limit(factory, nominal or parallel.scara())
 
-    Args:
-        controllers: name → (nominal, T) → controller; default :func:`default_controllers`.
-        periods: the periods T [s], each dividing ``duration`` into whole ticks.
-        nominal: the nominal SCARA (also the plant); default :func:`load_scara`.
-        duration: simulated time [s] (the paper's 3 s; a shorter run, e.g. 1.5 s with the
-            window (0.5, 1.5), for a quick study).
-        window: the stationary window (start, stop) [s] inside [0, duration].
-        progress: called with (name, T) before each run.
 
-    Returns:
-        The :class:`PeriodSweep`.
-
-    Raises:
-        InvalidInputError: an empty mapping or a non-callable factory, bad periods
-            (:func:`check_periods`), a window outside the run.
-    """
-    nominal = nominal or load_scara()
+def _sweep(
+    controllers: Mapping[str, ControllerFactory] | None,
+    periods: Sequence[float],
+    nominal: Robot | None,
+    duration: float,
+    window: tuple[float, float],
+) -> tuple[dict[str, ControllerFactory], tuple[Task, ...], dict]:
+    """(the controllers, one task per (controller, period), controller-major, the sweep's settings)."""
     controllers = default_controllers(nominal) if controllers is None else dict(controllers)
     if not controllers or not all(callable(f) for f in controllers.values()):
         raise InvalidInputError("controllers", controllers, "a non-empty mapping name → callable(nominal, dt)")
@@ -260,20 +251,105 @@ def sweep_period(
     start, stop = window
     if not (0 <= start <= stop <= base.duration):
         raise InvalidInputError("window", window, f"a (start, stop) window inside [0, {base.duration:g}] s")
-    runs = []
-    for name, factory in controllers.items():
-        for t in grid:
-            if progress is not None:
-                progress(name, t)
-            runs.append(_score(name, with_changes(base, dt=t), nominal, factory, (start, stop)))
-    return PeriodSweep(
-        periods=grid,
-        controllers=tuple(controllers),
-        runs=tuple(runs),
-        scenario="circle/main",
-        duration=base.duration,
-        window=(float(start), float(stop)),
+    tasks = tuple(
+        Task(_score, (name, with_changes(base, dt=t), nominal, factory, (start, stop)), cost=duration / t)
+        for name, factory in controllers.items()
+        for t in grid
     )
+    settings = {
+        "periods": grid,
+        "controllers": tuple(controllers),
+        "scenario": "circle/main",
+        "duration": base.duration,
+        "window": (float(start), float(stop)),
+    }
+    return controllers, tasks, settings
+
+
+def _assemble(settings: dict, runs: Sequence[PeriodRun]) -> PeriodSweep:
+    return PeriodSweep(runs=tuple(runs), **settings)
+
+
+def sweep_plan(
+    controllers: Mapping[str, ControllerFactory] | None = None,
+    periods: Sequence[float] = DEFAULT_PERIODS,
+    *,
+    nominal: Robot | None = None,
+    duration: float = 3.0,
+    window: tuple[float, float] = STATIONARY_WINDOW,
+) -> Plan[PeriodSweep]:
+    """:func:`sweep_period` as a phase of independent runs (:mod:`~scara_pin.study.parallel`).
+
+    Arguments as :func:`sweep_period`'s; a ``nominal`` given makes a plan that runs in this
+    process only, and the factories must pickle (module-level functions, ``functools.partial``)
+    for the runs to go to worker processes.
+
+    Raises:
+        InvalidInputError: as :func:`sweep_period`.
+    """
+    _, tasks, settings = _sweep(controllers, periods, nominal, duration, window)
+    return Plan("period sweep", tasks, functools.partial(_assemble, settings), local=nominal is not None)
+
+
+def sweep_period(
+    controllers: Mapping[str, ControllerFactory] | None = None,
+    periods: Sequence[float] = DEFAULT_PERIODS,
+    *,
+    nominal: Robot | None = None,
+    duration: float = 3.0,
+    window: tuple[float, float] = STATIONARY_WINDOW,
+    progress: Progress | None = None,
+    executor: concurrent.futures.Executor | None = None,
+) -> PeriodSweep:
+    """Run every controller on the paper's circle at every period (module docstring).
+
+    Args:
+        controllers: name → (nominal, T) → controller; default :func:`default_controllers`.
+        periods: the periods T [s], each dividing ``duration`` into whole ticks.
+        nominal: the nominal SCARA (also the plant); default :func:`~scara_pin.model.scara.load_scara`, and only
+            without an executor.
+        duration: simulated time [s] (the paper's 3 s; a shorter run, e.g. 1.5 s with the
+            window (0.5, 1.5), for a quick study).
+        window: the stationary window (start, stop) [s] inside [0, duration].
+        progress: the bar, ``progress(total=n, desc="period sweep")`` (e.g. ``tqdm.tqdm``).
+        executor: runs the (controller, T) pairs (:func:`scara_pin.study.parallel.workers`);
+            None: here, in order. The same numbers either way.
+
+    Returns:
+        The :class:`PeriodSweep`.
+
+    Raises:
+        InvalidInputError: an empty mapping or a non-callable factory, bad periods
+            (:func:`check_periods`), a window outside the run, ``nominal`` with an executor.
+    """
+    plan = sweep_plan(controllers, periods, nominal=nominal, duration=duration, window=window)
+    return parallel.run(plan, executor, progress)
+
+
+def _study(settings: dict, names: tuple[str, ...], results: Sequence) -> tuple[PeriodSweep, dict[str, StabilityLimit]]:
+    runs, limits = results[: -len(names)], results[-len(names) :]
+    return _assemble(settings, runs), dict(zip(names, limits))
+
+
+def period_plan(
+    *,
+    controllers: Mapping[str, ControllerFactory] | None = None,
+    nominal: Robot | None = None,
+    periods: Sequence[float] = QUICK["periods"],
+    duration: float = QUICK["duration"],
+    window: tuple[float, float] = QUICK["window"],
+) -> Plan[tuple[PeriodSweep, dict[str, StabilityLimit]]]:
+    """:func:`period_study` as a phase of independent runs: the sweep's, then one stability limit a controller.
+
+    Arguments as :func:`period_study`'s (a ``nominal`` given: this process only).
+
+    Raises:
+        InvalidInputError: as :func:`sweep_period`.
+    """
+    controllers, tasks, settings = _sweep(controllers, periods, nominal, duration, window)
+    limits = tuple(Task(_limit, (f, nominal)) for f in controllers.values())
+    finish = functools.partial(_study, settings, tuple(controllers))
+    return Plan("period sweep", tasks + limits, finish, local=nominal is not None)
 
 
 def period_study(
@@ -283,6 +359,8 @@ def period_study(
     periods: Sequence[float] = QUICK["periods"],
     duration: float = QUICK["duration"],
     window: tuple[float, float] = QUICK["window"],
+    progress: Progress | None = None,
+    executor: concurrent.futures.Executor | None = None,
 ) -> tuple[PeriodSweep, dict[str, StabilityLimit]]:
     """The period study: the sweep over T and each controller's linearised stability limit T*.
 
@@ -292,19 +370,19 @@ def period_study(
 
     Args:
         controllers: name → (nominal, T) → controller (e.g. the defaults plus a retuned set).
-        nominal: the nominal SCARA (also the plant); default :func:`load_scara`.
+        nominal: the nominal SCARA (also the plant); default :func:`~scara_pin.model.scara.load_scara`, and only
+            without an executor.
         periods: the periods [s].
         duration: the circle's simulated time [s].
         window: the stationary window (start, stop) [s].
+        progress: the bar, ``progress(total=n, desc="period sweep")``, over the runs and the limits.
+        executor: runs them (:func:`scara_pin.study.parallel.workers`); None: here, in order.
 
     Returns:
         (the :class:`PeriodSweep`, name → :class:`~scara_pin.study.sampled_loop.StabilityLimit`).
     """
-    nominal = nominal or load_scara()
-    controllers = default_controllers(nominal) if controllers is None else dict(controllers)
-    sweep = sweep_period(controllers, periods, nominal=nominal, duration=duration, window=window)
-    limits = {name: stability_limit(f, nominal) for name, f in controllers.items()}
-    return sweep, limits
+    plan = period_plan(controllers=controllers, nominal=nominal, periods=periods, duration=duration, window=window)
+    return parallel.run(plan, executor, progress)
 
 
 def markdown_table(sweep: PeriodSweep, limits: Mapping[str, StabilityLimit] | None = None) -> str:
@@ -388,6 +466,8 @@ __all__ = [
     "default_controllers",
     "error_order",
     "markdown_table",
+    "period_plan",
     "period_study",
     "sweep_period",
+    "sweep_plan",
 ]

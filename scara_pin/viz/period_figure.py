@@ -3,7 +3,8 @@
 :func:`plot_period_sweep` draws on a given ``ax`` and returns its artists (like
 :mod:`scara_pin.viz.plots`); :func:`write_period_report` writes a sweep's PNG, Markdown table and
 JSON, each atomically. The study itself is run by :func:`scara_pin.study.sampling.period_study`;
-``scara-pin reproduce`` runs it and writes its files (:func:`scara_pin.cli.reproduce.write_period_study`).
+``scara-pin reproduce`` runs it beside the scenarios and writes its files with
+:func:`write_period_report` (:func:`scara_pin.cli.reproduce.full_studies`).
 """
 
 from __future__ import annotations

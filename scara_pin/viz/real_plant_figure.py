@@ -3,7 +3,8 @@
 :func:`write_real_plant_report` writes the runs' ``real_plant.png``, ``real_plant.md`` and
 ``real_plant.json``, each atomically. The study itself is run by
 :func:`~scara_pin.study.real_plant.run_real_plant`; ``scara-pin reproduce`` (the full run) runs it
-and writes its files (:func:`scara_pin.cli.reproduce.write_real_plant_study`).
+beside the scenarios and writes its files with :func:`write_real_plant_report`
+(:func:`scara_pin.cli.reproduce.full_studies`).
 """
 
 from __future__ import annotations
