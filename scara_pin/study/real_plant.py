@@ -226,21 +226,21 @@ def real_plant_plan(
         if bad or not values:
             raise InvalidInputError(name, list(values), f"a non-empty list of {allowed}")
     labels = _labels(effects, setups, controllers)
+    scenarios = {(setup, name): setup_scenario(setup, name) for setup in setups for name in controllers}
     done: dict[tuple, RealRun] = {}
-    for record in known:
-        for setup in setups:
-            for name in controllers:
-                if record.scenario != setup_scenario(setup, name):
-                    continue
-                ideal, saturated = (setup, "none", name, "paper"), (setup, "saturation", name, "paper")
-                if ideal in labels:
-                    done[ideal] = _scored(ideal, record.result)
-                if saturated in labels and inside_limits(record.result, nominal or parallel.scara()):
-                    done[saturated] = _scored(saturated, record.result)
+    for (setup, name), scenario in scenarios.items():
+        record = next((r for r in known if r.scenario == scenario), None)
+        if record is None:
+            continue
+        ideal, saturated = (setup, "none", name, "paper"), (setup, "saturation", name, "paper")
+        if ideal in labels:
+            done[ideal] = _scored(ideal, record.result)
+        if saturated in labels and inside_limits(record.result, nominal or parallel.scara()):
+            done[saturated] = _scored(saturated, record.result)
     todo = [label for label in labels if label not in done]
     compensated_cost = 2.0  # the predictor integrates the model too: about twice a run's time
     tasks = tuple(
-        Task(_run, (*label, nominal), cost=setup_scenario(label[0], label[2]).duration
+        Task(_run, (*label, nominal), cost=scenarios[label[0], label[2]].duration
              * (compensated_cost if label[3] == "compensated" else 1.0))
         for label in todo
     )  # fmt: skip
