@@ -212,3 +212,14 @@ def _alive(pid: int) -> bool:
         return False
     with open(f"/proc/{pid}/stat") as stat:  # a zombie (exited, not yet reaped by init) is gone
         return stat.read().split(") ", 1)[1][0] != "Z"
+
+
+def test_tasks_plans_and_studies_are_checked_on_construction():
+    with pytest.raises(sp.InvalidInputError, match=r"^fn: "):
+        parallel.Task(fn=None)
+    with pytest.raises(sp.InvalidInputError, match=r"^args: "):
+        parallel.Task(fn=print, args=[1])
+    with pytest.raises(sp.InvalidInputError, match=r"^tasks: "):
+        parallel.Plan("p", [parallel.Task(print)], list)
+    with pytest.raises(sp.InvalidInputError, match=r"^write: "):
+        reproduction.Study(plan=lambda records: None, write="files")

@@ -100,6 +100,12 @@ class Task:
     args: tuple = ()
     cost: float = 1.0
 
+    def __post_init__(self) -> None:
+        if not callable(self.fn):
+            raise InvalidInputError("fn", self.fn, "a function of a module's top level")
+        if not isinstance(self.args, tuple):
+            raise InvalidInputError("args", self.args, "a tuple of the function's arguments")
+
 
 @dataclass(frozen=True)
 class Plan(Generic[R]):
@@ -116,6 +122,12 @@ class Plan(Generic[R]):
     tasks: tuple[Task, ...]
     finish: Callable[[list[Any]], R]
     local: bool = False
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.tasks, tuple) and all(isinstance(t, Task) for t in self.tasks)):
+            raise InvalidInputError("tasks", self.tasks, "a tuple of Task")
+        if not callable(self.finish):
+            raise InvalidInputError("finish", self.finish, "a callable: the tasks' results → the phase's result")
 
 
 class Running(Generic[R]):

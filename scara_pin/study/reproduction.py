@@ -248,6 +248,11 @@ class Study:
     plan: Callable[[Sequence[Record]], Plan[Any]]
     write: Callable[..., Sequence[Path]]
 
+    def __post_init__(self) -> None:
+        for name in ("plan", "write"):
+            if not callable(getattr(self, name)):
+                raise InvalidInputError(name, getattr(self, name), "a callable (Study's docstring)")
+
 
 def select_scenarios(patterns: Sequence[str], scenarios: Sequence[Scenario] | None = None) -> list[Scenario]:
     """The scenarios whose names match any of ``patterns`` (shell-style: ``"circle/*"``), in order.
