@@ -78,7 +78,7 @@ def full_studies() -> list[Study]:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .._optional import require
     from ..exceptions import InvalidInputError
-    from ..study import reproduction
+    from ..study import parallel, reproduction
 
     # Everything that can be checked is checked before the runs, not after them.
     require("matplotlib.figure", "plots", purpose="scara-pin reproduce (the figures)")
@@ -100,6 +100,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             reproduction.check_readme(args.update_readme)
         except InvalidInputError as exc:
             raise InvalidInputError("--update-readme", exc.value, exc.expected, exc.detail) from None
+    try:
+        parallel.check_workers(args.workers)
+    except InvalidInputError as exc:
+        raise InvalidInputError("--workers", exc.value, exc.expected) from None
 
     report = reproduction.reproduce(
         args.out,
