@@ -9,7 +9,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= results
 
-.PHONY: test reproduce lint urdf clean bench
+.PHONY: test test-exhaustive test-all reproduce lint urdf clean bench
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -17,9 +17,21 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# The suite on TEST_JOBS processes (pytest-xdist); tests/conftest.py keeps each module's
+# module-scoped fixtures on one of them and puts the longest modules first.
+TEST_JOBS ?= 2
+
 test: $(STAMP)
 	bash tools/ensure_browser.sh
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(TEST_JOBS) --dist loadgroup
+
+# The exhaustive tier alone (marked `exhaustive`: repetition of what `make test` checks, never a
+# check of its own); `make test-all` runs both. pytest's exit 5 is "no test selected".
+test-exhaustive: $(STAMP)
+	bash tools/ensure_browser.sh
+	$(PY) -m pytest -n $(TEST_JOBS) --dist loadgroup -m exhaustive || test $$? -eq 5
+
+test-all: test test-exhaustive
 
 reproduce: $(STAMP)
 	$(VENV)/bin/scara-pin reproduce --out $(OUT)

@@ -26,3 +26,38 @@ def scara() -> scara_pin.Robot:
 def example_robots() -> dict[str, scara_pin.Robot]:
     """Two robots of example-robot-data: a fixed-base arm and a free-flyer quadruped (nq ≠ nv)."""
     return {name: scara_pin.load_example_robot(name) for name in ("ur5", "solo12")}
+
+
+# --- running on several processes (pytest-xdist, `make test`: -n 2 --dist loadgroup) ----------
+#
+# The tests of a module that use a module-scoped fixture run on one worker, so the fixture (a
+# whole reproduction, a 20-plant batch) is built once; every other test is sent on its own. The
+# modules whose tests take longest go first, so that no worker is left with a long one at the end.
+# The modules that start meshcat servers share one worker: meshcat takes the first free port from
+# 6000 and 7000 up, so a server started on another worker just after one of these closed would
+# take its port, and a test that checks the closed server is gone would find the other one.
+SERVERS = frozenset({"test_browser", "test_viewer_security", "test_visualization"})
+FIRST = ("test_reproduction", "test_notebooks", "test_outputs", "test_batched", "test_adaptive_sliding")
+
+
+def _uses_a_module_fixture(item: pytest.Item) -> bool:
+    info = getattr(item, "_fixtureinfo", None)  # pytest's record of the fixtures a test uses
+    defs = info.name2fixturedefs.values() if info is not None else ()
+    return any(d.scope == "module" for chain in defs for d in chain)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if not config.pluginmanager.hasplugin("xdist"):
+        return
+    for item in items:
+        module = _module(item)
+        if module in SERVERS:
+            item.add_marker(pytest.mark.xdist_group("meshcat-servers"))
+        elif _uses_a_module_fixture(item):
+            item.add_marker(pytest.mark.xdist_group(module))
+    rank = {name: i for i, name in enumerate(FIRST)}
+    items.sort(key=lambda item: rank.get(_module(item), len(FIRST)))
+
+
+def _module(item: pytest.Item) -> str:
+    return item.module.__name__.rpartition(".")[2]

@@ -8,7 +8,7 @@ import pytest
 import scara_pin as sp
 from scara_pin.control.adaptive_sliding import AdaptiveTerminalSlidingController, scaled_gamma
 from scara_pin.control.controller import ReferencePoint
-from scara_pin.control.references import JointSine
+from scara_pin.control.references import JointSine, TabulatedReference
 from scara_pin.control.terminal_sliding import PAPER_K
 from scara_pin.exceptions import GainError
 from scara_pin.model import dynamics
@@ -27,8 +27,12 @@ def _controller(**kw: object) -> AdaptiveTerminalSlidingController:
     return AdaptiveTerminalSlidingController(NOMINAL, regressor=sr.regressor, theta0=THETA0, **kw)
 
 
-def _exciting() -> object:
-    """Two sines on every joint (1.3 and 3.1 rad/s, different phases): a persistently exciting path."""
+def _exciting(duration: float, dt: float) -> TabulatedReference:
+    """Two sines on every joint (1.3 and 3.1 rad/s, different phases): a persistently exciting path.
+
+    Tabulated on the ticks, so that the fine record evaluates it on all its times at once
+    (sim.dense.fine_reference) rather than one call a sample.
+    """
     slow = JointSine(centre=CENTRE, amplitude=[0.5, 0.5, 0.4, 0.01], angular_velocity=1.3, phase=[0, 1, 2, 3])
     fast = JointSine(centre=np.zeros(4), amplitude=[0.2, 0.3, 0.3, 0.005], angular_velocity=3.1, phase=[2, 0, 1, 0.5])
 
@@ -36,7 +40,7 @@ def _exciting() -> object:
         a, b = slow(t), fast(t)
         return a[0] + b[0], a[1] + b[1], a[2] + b[2]
 
-    return reference
+    return TabulatedReference(reference, duration, dt)
 
 
 def test_theta_hat_stays_in_its_box_for_random_plants_and_gains():
@@ -49,8 +53,8 @@ def test_theta_hat_stays_in_its_box_for_random_plants_and_gains():
             bound=rng.uniform(0.36, 0.6),
             record=True,
         )
-        ref = _exciting()
-        sp.simulate(plant, ctrl, ref, duration=2.0, q0=ref(0.0)[0] + 1e-3, dt=1e-3)
+        ref = _exciting(2.0, 1e-3)
+        sp.simulate(plant, ctrl, ref, duration=2.0, q0=ref(0.0).q + 1e-3, dt=1e-3)
         history = np.array(ctrl.theta_history + [ctrl.theta_hat])
         assert len(history) == 2002  # θ̂_0 … θ̂_2000 used at the ticks, then θ̂_2001
         assert np.all(history >= ctrl.theta_min) and np.all(history <= ctrl.theta_max)
@@ -62,8 +66,8 @@ def test_error_and_parameter_error_go_to_zero_on_an_exciting_path():
     plant = perturbed_plant(NOMINAL, {"ZZ1R": 0.3, "ZZ2R": 0.25, "MX2R": -0.3, "MX3R": 0.3, "MY3R": -0.25, "Ia4": 0.3})
     truth = sr.theta(plant.parameters)
     ctrl = _controller()
-    ref = _exciting()
-    res = sp.simulate(plant, ctrl, ref, duration=20.0, q0=ref(0.0)[0] + 1e-3, dt=1e-3)
+    ref = _exciting(20.0, 1e-3)
+    res = sp.simulate(plant, ctrl, ref, duration=20.0, q0=ref(0.0).q + 1e-3, dt=1e-3)
     err = np.abs(res.q - res.q_ref).max(axis=1)
     first, last = err[res.t < 1.0].max(), err[res.t > 19.0].max()
     # the floor at 1 ms is the zero-order hold's (≈ 1e-6 rad, measured 2.9e-6 in the last second)
@@ -79,8 +83,8 @@ def test_lyapunov_function_does_not_increase_at_small_period():
     truth = sr.theta(plant.parameters)
     dt = 1e-4
     ctrl = _controller(dt=dt, record=True)
-    ref = _exciting()
-    res = sp.simulate(plant, ctrl, ref, duration=0.5, q0=ref(0.0)[0] + 1e-3, dt=dt)
+    ref = _exciting(0.5, dt)
+    res = sp.simulate(plant, ctrl, ref, duration=0.5, q0=ref(0.0).q + 1e-3, dt=dt)
     gamma = np.diag(ctrl.gamma)
     adapted = gamma > 0
     values = []

@@ -19,9 +19,10 @@ from scara_pin.viz.paper_figures import write_figures
 
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory):
-    """Every scenario, on two worker processes (the numbers are the serial ones: tests/test_parallel.py)."""
+    """Every scenario, in this process: the suite's other process has the second core (`make test`
+    runs pytest on two), and on worker processes the numbers are the same (tests/test_parallel.py)."""
     out = tmp_path_factory.mktemp("results")
-    return out, reproduce(out, figures=write_figures, workers=2)
+    return out, reproduce(out, figures=write_figures, workers=0)
 
 
 def test_every_scenario_runs_and_stays_finite(reproduction):

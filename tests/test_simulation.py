@@ -23,10 +23,15 @@ Q_MID = np.array([0.2, 1.5, 1.5, 0.0])  # elbow at ~86°, well inside the limits
 Q_STIFF = np.array([0.2, 1.5, -0.5, 0.0])
 
 
-def sine_reference(t, amp=0.05, w=2.0, centre=Q_MID):
-    """A smooth joint reference around ``centre`` (analytic q_d, q̇_d, q̈_d)."""
-    shape = amp * np.array([1.0, -1.0, 1.0, 0.2])
-    return JointSine(centre=centre, amplitude=shape, angular_velocity=w, phase=[0.0, 0.5, 1.0, 1.5])(t)
+def _sine(centre):
+    """A smooth joint reference around ``centre`` (analytic q_d, q̇_d, q̈_d, vectorised in t)."""
+    shape = 0.05 * np.array([1.0, -1.0, 1.0, 0.2])
+    return JointSine(centre=centre, amplitude=shape, angular_velocity=2.0, phase=[0.0, 0.5, 1.0, 1.5])
+
+
+# Passed as themselves, not wrapped in a function: the fine record then evaluates them at all its
+# times at once rather than one call a sample (sim.dense.fine_reference).
+sine_reference, stiff_reference = _sine(Q_MID), _sine(Q_STIFF)
 
 
 class NaNAfter:
@@ -75,9 +80,7 @@ def test_controllers_converge_from_an_initial_error(scara, make, dt):
     "nearly degenerate), T·λ ≈ 6 > 2, and the loop chatters at the scale of 1e4 N·m",
 )
 def test_tsm_paper_gains_at_1ms_near_q3_stiff(scara):
-    def ref(t):
-        return sine_reference(t, centre=Q_STIFF)
-
+    ref = stiff_reference
     res = simulate(scara.copy(), TerminalSlidingController(scara, rho=0.0), ref, duration=1.0, q0=ref(0.0)[0] + 1e-4)
     assert res.task_error[res.t > 0.5].max() < 1e-5
 
