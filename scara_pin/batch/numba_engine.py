@@ -12,8 +12,8 @@ The same formulas as the numpy engine, in the same order: the closed form of
 torque held, the Hermite weights of :class:`~scara_pin.batch.metrics.MetricAccumulator`
 and its window rules. Two differences of rounding: sin and cos from one reduction and two
 Taylor polynomials (``_numba_kernels.sincos``, within 1.1e-16 of libm) and fused multiply-adds;
-so the two engines agree to rounding (``tests/test_batched.py``), not bit for bit. Laws: CTC
-with diagonal gains and K_i = 0 (the paper's Table 2) and the explicit TSM with diagonal K and
+so the two engines agree to rounding (``tests/test_batched.py``), not bit for bit. Laws: every CTC
+(any gains, with or without integral action) and the explicit TSM with diagonal K and
 K_l (the variants of :class:`~scara_pin.batch.control.BatchedTerminalSliding`, libm's
 ``pow``), and the adaptive TSM on the same terms (its θ̂ per plant, :mod:`scara_pin.control.laws.atsm`);
 the implicit TSM (every variant of
@@ -142,8 +142,8 @@ CTC_LAW, TSM_LAW, ITSM_LAW, ATSM_LAW = 0, 1, 2, 3
 def check_law(law: object, record: bool) -> None:
     """InvalidInputError naming ``engine`` (or ``record``) unless the numba engine runs this law.
 
-    A batched law says so itself: its ``KERNEL_LAW`` number and its ``compiled()`` (CTC with
-    diagonal gains and K_i = 0, TSM and ATSM with diagonal K and K_l, every ITSM).
+    A batched law says so itself: its ``KERNEL_LAW`` number and its ``compiled()`` (every
+    CTC, TSM and ATSM with diagonal K and K_l, every ITSM).
     """
     if record:
         raise InvalidInputError("record", record, "False with engine='numba' (the numpy engine records)")
@@ -152,7 +152,7 @@ def check_law(law: object, record: bool) -> None:
         raise InvalidInputError(
             "engine",
             "numba",
-            "'numpy' for this law (numba runs CTC with diagonal gains and K_i = 0, TSM and ATSM with diagonal K, K_l)",
+            "'numpy' for this law (numba runs every CTC, TSM and ATSM with diagonal K, K_l, every ITSM)",
         )
 
 
