@@ -215,7 +215,10 @@ def real_array(
     """A new float64 array of the real numbers in ``value`` (any shape), else ``error``.
 
     Accepts nested lists and tuples, and numpy arrays, of integers and floats; refuses
-    strings, bools, complex numbers, other objects and ragged nesting, naming ``name``. The
+    strings, bools, complex numbers, other objects and ragged nesting, naming ``name``. A masked
+    array (:mod:`numpy.ma`) with a masked entry, or a list holding one or the masked constant,
+    is refused (:func:`numpy.asarray` would drop the mask and use the value under it, or NaN);
+    one with no entry masked is its data. The
     result is a copy unless ``copy=False`` (a gain kept from it never aliases the caller's array); entries
     may be non-finite (the caller checks).
 
@@ -232,6 +235,9 @@ def real_array(
     """
     if isinstance(value, str | bytes):
         raise error(name, value, expected, "a string is not a number here")
+    masked = _masked_entry(value)
+    if masked is not None:
+        raise error(name, value, expected, masked)
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError) as exc:  # ragged nesting, objects numpy cannot arrange
@@ -248,3 +254,35 @@ def real_array(
     if kind not in "iuf":
         raise error(name, value, expected, f"entries of dtype {raw.dtype} are not real numbers")
     return raw.astype(float, copy=copy)
+
+
+def _masked_entry(value: object) -> str | None:
+    """Why ``value`` cannot be read without losing a :mod:`numpy.ma` mask, or None if it can.
+
+    A masked array with a masked entry, or a list or tuple holding one (or the masked constant
+    ``numpy.ma.masked``) at any depth: :func:`numpy.asarray` drops the mask and uses the value
+    under it (an array) or NaN with a warning (the constant). The walk is iterative, so a
+    deeply nested list cannot exhaust the stack; a plain ndarray is never walked.
+    """
+    if isinstance(value, np.ma.MaskedArray):
+        return _mask_detail(value)
+    if not isinstance(value, list | tuple):
+        return None
+    stack = [value]
+    while stack:
+        for item in stack.pop():
+            if isinstance(item, list | tuple):
+                stack.append(item)
+            elif isinstance(item, np.ma.MaskedArray) and (why := _mask_detail(item)) is not None:
+                return why
+    return None
+
+
+def _mask_detail(arr: np.ma.MaskedArray) -> str | None:
+    mask = np.ma.getmaskarray(arr)
+    if not mask.any():
+        return None
+    if arr.ndim == 0:
+        return "a masked value (numpy.ma.masked): fill or drop it first"
+    where = tuple(int(i) for i in np.argwhere(mask)[0])
+    return f"a masked array with masked entries (the first at index {where}): fill or compress it first"

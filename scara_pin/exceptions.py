@@ -48,14 +48,32 @@ catches bad arguments keeps catching it.
 
 from __future__ import annotations
 
+import reprlib
+
 import numpy as np
 
 
 def _short(value: object) -> str:
-    """A compact text for a value in an error message (arrays are abbreviated)."""
+    """A compact text for a value in an error message (arrays and long or deep values abbreviated).
+
+    Not ``repr``: a 4,097-character path would fill the message, and a list nested 10,000 deep
+    exhausts the stack. :mod:`reprlib` bounds both (its ``...`` marks what was left out).
+    """
+    if isinstance(value, np.ma.MaskedArray):  # its masked entries shown as --, not their data
+        return str(value) if value.size <= 12 else f"a masked array of shape {value.shape}"
     if isinstance(value, np.ndarray):
         return np.array2string(value, precision=6, threshold=12, max_line_width=120)
-    return repr(value)
+    return _REPR.repr(value)
+
+
+def _repr() -> reprlib.Repr:
+    out = reprlib.Repr()  # keyword arguments only from Python 3.12
+    out.maxlevel, out.maxlist, out.maxtuple, out.maxdict, out.maxset = 4, 12, 12, 8, 8
+    out.maxstring, out.maxother, out.maxlong = 200, 200, 60
+    return out
+
+
+_REPR = _repr()
 
 
 def _count(x: float) -> str:

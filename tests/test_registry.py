@@ -115,7 +115,7 @@ def test_unknown_names_overrides_and_robots_are_refused(scara):
     assert info.value.argument == "kq" and "'kp'" in info.value.expected
     with pytest.raises(InvalidInputError) as info:
         registry.build("TSM", "scara")
-    assert info.value.argument == "robot"
+    assert info.value.argument == "nominal"  # build(name, nominal): the argument by its name
     with pytest.raises(InvalidInputError) as info:
         registry.entry(None)
     assert info.value.argument == "controller"

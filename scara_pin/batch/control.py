@@ -37,7 +37,7 @@ from ..control.implicit_sliding import ImplicitTerminalSlidingController
 from ..control.terminal_sliding import TerminalSlidingController, _band_coefficients
 from ..exceptions import InvalidInputError
 from ..model.parameters import D2, D3
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara import scara_geometry
 from ..model.scara_regressor import regressor, theta
 from . import laws
@@ -52,6 +52,7 @@ def nominal_theta(robot: Robot, name: str = "controller") -> np.ndarray:
 
     Raises InvalidInputError naming ``name`` for another geometry (NotAScaraError for another robot).
     """
+    as_robot("robot", robot)
     d2, d3 = scara_geometry(robot)
     if abs(d2 - D2) > 1e-12 or abs(d3 - D3) > 1e-12:
         raise InvalidInputError(name, robot.name, f"a SCARA with d2 = {D2} m, d3 = {D3} m (the closed form's)")

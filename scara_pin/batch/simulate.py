@@ -52,7 +52,7 @@ from .._validation import real_array, real_scalar
 from ..control.references import TabulatedReference, as_reference_point, reference_function
 from ..exceptions import InvalidInputError
 from ..model.friction import VELOCITY_SCALE, friction_parameters
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara_ik import ScaraKinematics
 from ..model.scara_regressor import COLUMNS
 from ..sim.actuators import torque_limit as checked_torque_limit
@@ -347,11 +347,10 @@ def simulate_batch(
         InvalidInputError: a bad argument, named (as ``simulate``'s checks, plus ``plants``,
             ``nominal``, ``windows``, ``fine_points``, ``noise``, ``settle_tolerance``, ``torque_from``).
     """
+    as_robot("nominal", nominal, "the nominal SCARA (kinematics, joint limits)")
     if not isinstance(plants, BatchPlants):
         raise InvalidInputError("plants", plants, "a BatchPlants (BatchPlants.from_robots or from_arrays)")
     law = batched_controller(controller)
-    if not isinstance(nominal, Robot):
-        raise InvalidInputError("nominal", nominal, "the nominal SCARA Robot (kinematics, joint limits)")
     nominal_theta(nominal, "nominal")
     kin = ScaraKinematics.from_robot(nominal)
     dt = _positive("dt", dt, "a finite number > 0 [s]")

@@ -6,7 +6,7 @@ never the plant (:mod:`scara_pin.sim`).
 
 from .adaptive_sliding import DEFAULT_ADAPTATION_RATE, AdaptiveTerminalSlidingController, scaled_gamma
 from .computed_torque import PAPER_KP, PAPER_KV, ComputedTorqueController
-from .controller import Controller, ReferencePoint, diagonal_gain, odd_power
+from .controller import CheckedCall, Controller, ReferencePoint, checked_compute, diagonal_gain, odd_power
 from .implicit_sliding import ImplicitTerminalSlidingController
 from .implicit_step import ImplicitStep, implicit_sliding_step
 from .paths import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, Circle, Hold, Polyline, TaskPath
@@ -45,6 +45,7 @@ __all__ = [
     "PAPER_RHO",
     "WORKSPACE_CENTRE",
     "AdaptiveTerminalSlidingController",
+    "CheckedCall",
     "Circle",
     "ComputedTorqueController",
     "Controller",
@@ -58,6 +59,7 @@ __all__ = [
     "TabulatedReference",
     "TaskPath",
     "TerminalSlidingController",
+    "checked_compute",
     "diagonal_gain",
     "hold",
     "implicit_sliding_step",

@@ -56,7 +56,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import real_array, real_scalar
 from ..exceptions import GainError, InvalidInputError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from . import terminal_sliding
 from .controller import Controller, ReferencePoint, diagonal_gain, nonnegative
 from .laws.atsm import adapt_exact
@@ -174,6 +174,7 @@ class AdaptiveTerminalSlidingController(TerminalSlidingController):
         robust_columns: object = None,
         record: bool = False,
     ) -> None:
+        as_robot("robot", robot)
         if regressor is None or theta0 is None:
             raise GainError(
                 "regressor" if regressor is None else "theta0", None, "given: the adaptation needs Y and θ0"

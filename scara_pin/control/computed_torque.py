@@ -25,8 +25,8 @@ from numpy.typing import ArrayLike
 from .._validation import real_scalar
 from ..exceptions import InvalidInputError
 from ..model.dynamics import rnea
-from ..model.robot import Robot
-from .controller import Controller, ReferencePoint, diagonal_gain, memoryless, nominal_robot
+from ..model.robot import Robot, as_robot
+from .controller import CheckedCall, Controller, ReferencePoint, diagonal_gain, memoryless, nominal_robot
 from .laws.ctc import command_exact
 from .registry import Law, StateLaw, register
 
@@ -36,7 +36,7 @@ PAPER_KP = (125000.0, 140000.0, 150000.0, 120000.0)
 PAPER_KV = (250.0, 200.0, 1000.0, 700.0)
 
 
-class ComputedTorqueController:
+class ComputedTorqueController(CheckedCall):
     """Computed torque control on a nominal model.
 
     Args:
@@ -103,6 +103,7 @@ def linearisation(controller: ComputedTorqueController, nominal: Robot) -> tuple
     Raises:
         InvalidInputError: an integral gain K_i ≠ 0 (the integral is state the map (q, q̇) → τ lacks).
     """
+    as_robot("nominal", nominal)
     if controller._integrates:
         raise InvalidInputError("controller", controller, "a controller without integral state (K_i = 0)")
     return memoryless(controller), "the controller's own law"

@@ -14,8 +14,18 @@ array of shape (nq,), q̇ one of shape (nv,), and the reference a :class:`Refere
 finite float64 arrays (nq,), (nv,), (nv,); :func:`~scara_pin.sim.simulator.simulate` checks
 the initial state and the reference once and the plant's state with one finite sum a tick
 (the check at the boundary, then a tight core: the house style). Gains and options are
-validated once, in the constructor. To call ``compute`` on untrusted values, pass them through
-:func:`scara_pin._validation.as_vector` first (that is what the public dynamics do).
+validated once, in the constructor.
+
+The checked call is the controller itself: ``controller(t, q, v, reference)``
+(:func:`checked_compute`) checks t (one finite real number), q and q̇ (real, finite, shapes
+(nq,) and (nv,) exactly: a (4, 1) column is refused, so is a masked array with a masked entry)
+and the reference (a :class:`ReferencePoint` or a (q_d, q̇_d, q̈_d) triple of the same kind),
+each refused by name; then it calls ``compute`` and checks that the torque is finite
+(:class:`~scara_pin.exceptions.NonFiniteResultError` naming the inputs otherwise). It is written
+once, here: the built-in controllers inherit it (:class:`CheckedCall`), and
+:func:`~scara_pin.control.registry.register` gives it to a registered law's class that has no
+``__call__`` of its own. Call the controller from a notebook or a test; the simulator keeps
+calling ``compute``.
 """
 
 from __future__ import annotations
@@ -28,9 +38,9 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, real_array, real_scalar
+from .._validation import as_array, as_vector, finite_result, is_vector, real_array, real_scalar
 from ..exceptions import GainError, InvalidInputError, NonFiniteError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -70,6 +80,121 @@ class Controller(Protocol):
         """
 
 
+def reference_point(name: str, value: object, nq: int, nv: int) -> ReferencePoint:
+    """``value`` checked as a reference point: a ReferencePoint of finite float64 arrays.
+
+    A :class:`ReferencePoint` or a (q_d, q̇_d, q̈_d) triple (what a
+    :class:`~scara_pin.control.references.JointReference` returns); a ReferencePoint of float64
+    arrays of the right shapes costs three finite sums (the simulator checks one a tick), and the
+    argument names are only built for an error.
+
+    Args:
+        name: the argument's name, for the message (``"reference"``, ``"reference(0.5)"``).
+        value: the candidate [rad | m, rad/s | m/s, rad/s² | m/s²].
+        nq: the expected length of q_d.
+        nv: the expected length of q̇_d and q̈_d.
+
+    Returns:
+        The reference point, arrays of shapes (nq,), (nv,), (nv,) (``value`` itself when it is
+        already one).
+
+    Raises:
+        InvalidInputError: not a reference point or a triple (None, a path, a number); a wrong
+            shape or a non-finite entry, naming ``name.q``, ``name.v`` or ``name.a``.
+    """
+    if isinstance(value, ReferencePoint):
+        ref = value
+    else:
+        if isinstance(value, str | bytes | np.ndarray) or not _is_triple(value):
+            raise InvalidInputError(
+                name, value, "a ReferencePoint(q=…, v=…, a=…) or a (q_d, v_d, a_d) triple (the desired motion at t)"
+            )
+        q, v, a = value
+        ref = ReferencePoint(q=_floats(f"{name}.q", q), v=_floats(f"{name}.v", v), a=_floats(f"{name}.a", a))
+    if is_vector(ref.q, nq) and is_vector(ref.v, nv) and is_vector(ref.a, nv):
+        return ref
+    return ReferencePoint(
+        q=as_vector(f"{name}.q", ref.q, nq), v=as_vector(f"{name}.v", ref.v, nv), a=as_vector(f"{name}.a", ref.a, nv)
+    )
+
+
+def _is_triple(value: object) -> bool:
+    try:
+        return len(value) == 3  # type: ignore[arg-type]
+    except TypeError:
+        return False
+
+
+def _floats(name: str, value: object) -> np.ndarray:
+    """A float64 ndarray as it is (the fast path), anything else through :func:`real_array`."""
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value
+    return real_array(name, value, "a real array")
+
+
+def checked_compute(controller: Controller, t: object, q: object, v: object, reference: object) -> np.ndarray:
+    """``controller.compute(t, q, v, reference)`` with every input and the torque checked.
+
+    The checked call (module docstring): what ``controller(t, q, v, reference)`` runs.
+
+    Args:
+        controller: a controller whose ``robot`` is its nominal :class:`~scara_pin.model.robot.Robot`.
+        t: time, one finite real number [s].
+        q: measured configuration, shape (nq,) [rad | m].
+        v: measured velocity q̇, shape (nv,) [rad/s | m/s].
+        reference: the desired q_d, q̇_d, q̈_d at ``t`` (:func:`reference_point`).
+
+    Returns:
+        τ, a finite float64 array of shape (nv,) [N·m | N].
+
+    Raises:
+        InvalidInputError: a controller without a nominal robot; t not a finite real number;
+            q, v or the reference not real, of the wrong shape (ShapeError) or not finite
+            (NonFiniteError), each named.
+        NonFiniteResultError: the law's torque is not finite (e.g. the pure terminal law,
+            ε = 0, at q̃_i = 0 with q̃̇_i ≠ 0), naming the inputs.
+    """
+    robot = as_robot("controller.robot", getattr(controller, "robot", None), "the controller's nominal model")
+    nq, nv = robot.nq, robot.nv
+    time = real_scalar("t", t, "a finite time [s]")
+    if not math.isfinite(time):
+        raise NonFiniteError("t", t, "a finite time [s]")
+    q = as_vector("q", q, nq)
+    v = as_vector("v", v, nv)
+    ref = reference_point("reference", reference, nq, nv)
+    tau = controller.compute(time, q, v, ref)
+    law = f"{type(controller).__name__}.compute"
+    if not (type(tau) is np.ndarray and tau.dtype == np.float64 and tau.shape == (nv,)):
+        out = real_array("controller", tau, f"a law whose {law} returns a real torque of shape ({nv},)")
+        if out.shape != (nv,):
+            raise InvalidInputError(
+                "controller", controller, f"a law whose {law} returns a torque of shape ({nv},)", f"shape {out.shape}"
+            )
+        tau = out
+    return finite_result(law, tau, ("t", "q", "v", "reference"), np.array([time]), q, v, ref.q, ref.v, ref.a)
+
+
+class CheckedCall:
+    """The checked call ``controller(t, q, v, reference)`` (:func:`checked_compute`), as a base class.
+
+    The built-in controllers derive from it; a law of one's own may too (or be registered:
+    :func:`~scara_pin.control.registry.register` gives the call to a class without one).
+    """
+
+    __slots__ = ()
+
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike, reference: ReferencePoint) -> np.ndarray:
+        """τ (nv,) [N·m | N] from checked inputs: :func:`checked_compute`, then ``compute``.
+
+        Args:
+            t: time, one finite real number [s].
+            q: measured configuration, shape (nq,) [rad | m].
+            v: measured velocity q̇, shape (nv,) [rad/s | m/s].
+            reference: a :class:`ReferencePoint` or a (q_d, q̇_d, q̈_d) triple at ``t``.
+        """
+        return checked_compute(self, t, q, v, reference)  # type: ignore[arg-type]
+
+
 def memoryless(controller: Controller) -> Callable[[np.ndarray, np.ndarray, ReferencePoint], np.ndarray]:
     """The controller as a function of the state alone: reset, then one ``compute`` at t = 0.
 
@@ -94,9 +219,7 @@ def nominal_robot(robot: object) -> Robot:
     Args:
         robot: a controller's nominal robot.
     """
-    if not isinstance(robot, Robot):
-        raise InvalidInputError("robot", robot, "a scara_pin Robot (the controller's nominal model)")
-    return robot
+    return as_robot("robot", robot, "the controller's nominal model")
 
 
 def diagonal_gain(name: str, value: ArrayLike, size: int, *, allow_zero: bool = False) -> np.ndarray:

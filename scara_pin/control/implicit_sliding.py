@@ -52,8 +52,8 @@ from numpy.typing import ArrayLike
 from .._validation import real_scalar
 from ..exceptions import GainError, ImplicitSolverError, InvalidInputError
 from ..model.dynamics import reference_torque
-from ..model.robot import Robot
-from .controller import Controller, ReferencePoint, memoryless, nominal_robot, nonnegative
+from ..model.robot import Robot, as_robot
+from .controller import CheckedCall, Controller, ReferencePoint, memoryless, nominal_robot, nonnegative
 from .gains import ITSM_TUNED
 from .implicit_step import DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, ImplicitStep, diagonal_k, step_parameters
 from .laws import implicit, tsm
@@ -71,7 +71,7 @@ from .terminal_sliding import (
 )
 
 
-class ImplicitTerminalSlidingController:
+class ImplicitTerminalSlidingController(CheckedCall):
     """Terminal sliding control with the implicit (backward-Euler) reaching and robust terms.
 
     Same surface, gains and regressor conventions as
@@ -243,6 +243,7 @@ def linearisation(controller: ImplicitTerminalSlidingController, nominal: Robot)
     Raises:
         InvalidInputError: r = 1 with ρ > 0 (σ(s) has no derivative at 0).
     """
+    as_robot("nominal", nominal)
     ctrl = controller
     if ctrl.r == 1.0:
         if ctrl.rho > 0:

@@ -20,12 +20,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, is_vector, positive_scalar, real_array
+from .._validation import as_array, is_vector, positive_scalar, real_array
 from ..exceptions import InvalidInputError
 from ..model.kinematics import Elbow, _elbow_sign, _task_jacobian_derivatives, _task_jacobians
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara_ik import ScaraKinematics, _check_not_singular
-from .controller import ReferencePoint
+from .controller import ReferencePoint, reference_point
 from .paths import TaskPath, _shape, _times, sample_count
 
 
@@ -69,6 +69,7 @@ class JointReference:
     _sign: int = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        as_robot("robot", self.robot)
         object.__setattr__(self, "_sign", _elbow_sign(self.elbow))
         if not isinstance(self.path, TaskPath):
             raise InvalidInputError("path", self.path, "a path with evaluate(t) and duration (a TaskPath)")
@@ -190,6 +191,7 @@ def joint_reference(
         t: a time [s], or times of shape (N,) [s].
         elbow: ``"right"`` (q2 > 0) or ``"left"`` (q2 < 0).
     """
+    as_robot("robot", robot)
     return JointReference(robot=robot, path=path, elbow=elbow, check_dt=None)(t)
 
 
@@ -265,7 +267,7 @@ class TabulatedReference:
 
 
 def as_reference_point(value: object, nq: int, nv: int, t: float) -> ReferencePoint:
-    """What ``reference(t)`` returned, checked: a ReferencePoint of finite float64 arrays.
+    """What ``reference(t)`` returned, checked (:func:`~scara_pin.control.controller.reference_point`).
 
     Called by the simulator every tick: a ReferencePoint (or tuple) of float64 arrays of the
     right shapes costs three finite sums; the argument names are only built for an error.
@@ -275,7 +277,7 @@ def as_reference_point(value: object, nq: int, nv: int, t: float) -> ReferencePo
             tuple [rad | m, rad/s | m/s, rad/s² | m/s²].
         nq: the expected length of q_d.
         nv: the expected length of q̇_d and q̈_d.
-        t: the time [s] it was returned for, named in an error.
+        t: the time [s] it was returned for, named in an error (``reference(0.5).q``).
 
     Returns:
         The reference point, arrays of shapes (nq,), (nv,), (nv,).
@@ -283,30 +285,9 @@ def as_reference_point(value: object, nq: int, nv: int, t: float) -> ReferencePo
     Raises:
         InvalidInputError: not a reference point or a triple; a wrong shape or a non-finite entry.
     """
-    if isinstance(value, ReferencePoint):
-        ref = value
-    else:
-        try:
-            q, v, a = value
-        except (TypeError, ValueError):
-            raise InvalidInputError(
-                "reference", value, "a ReferencePoint or a (q_d, v_d, a_d) tuple from reference(t)"
-            ) from None
-        ref = ReferencePoint(q=_floats(t, "q", q), v=_floats(t, "v", v), a=_floats(t, "a", a))
-    if is_vector(ref.q, nq) and is_vector(ref.v, nv) and is_vector(ref.a, nv):
-        return ref
-    return ReferencePoint(
-        q=as_vector(f"reference({t:g}).q", ref.q, nq),
-        v=as_vector(f"reference({t:g}).v", ref.v, nv),
-        a=as_vector(f"reference({t:g}).a", ref.a, nv),
-    )
-
-
-def _floats(t: float, name: str, value: object) -> np.ndarray:
-    """A float64 ndarray as it is (the fast path), anything else through :func:`real_array`."""
-    if type(value) is np.ndarray and value.dtype == np.float64:
+    if type(value) is ReferencePoint and is_vector(value.q, nq) and is_vector(value.v, nv) and is_vector(value.a, nv):
         return value
-    return real_array(f"reference({t:g}).{name}", value, "a real array")
+    return reference_point(f"reference({t:g})", value, nq, nv)
 
 
 def reference_function(reference: object) -> Callable[[float], object]:

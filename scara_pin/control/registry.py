@@ -44,8 +44,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import InvalidInputError
-from ..model.robot import Robot
-from .controller import Controller, ReferencePoint, nominal_robot
+from ..model.robot import Robot, as_robot
+from .controller import CheckedCall, Controller, ReferencePoint
 
 #: A law as a function of the state alone, ``law(q, v, reference)`` → τ (nv,) [N·m | N]: what the
 #: sampled-loop analyses differentiate (:mod:`scara_pin.study.sampled_loop`).
@@ -155,6 +155,9 @@ def register(
     Returns:
         The :class:`Entry`.
 
+    The law's class gets the checked call ``controller(t, q, v, reference)``
+    (:func:`~scara_pin.control.controller.checked_compute`) unless it defines ``__call__``.
+
     Raises:
         InvalidInputError: an empty or taken name or alias (naming it), a factory that is not
             callable, a class already registered with another law.
@@ -181,10 +184,26 @@ def register(
     if name in _ENTRIES:
         for key in [k for k, v in _KEYS.items() if v == name]:
             del _KEYS[key]
+    _give_checked_call(law.controller_type)
     _ENTRIES[name] = entry
     _KEYS.update(dict.fromkeys(keys, name))
     _LAWS[law.controller_type] = law
     return entry
+
+
+def _give_checked_call(cls: type) -> None:
+    """Give ``cls`` the checked call ``controller(t, q, v, reference)`` if it has no ``__call__``.
+
+    The call is :meth:`~scara_pin.control.controller.CheckedCall.__call__`, the one the built-in
+    controllers inherit, so that every registered law is checked the same way; a class with a
+    ``__call__`` of its own keeps it.
+    """
+    if any("__call__" in vars(k) for k in cls.__mro__ if k is not object):
+        return
+    try:
+        cls.__call__ = CheckedCall.__call__  # type: ignore[method-assign]
+    except TypeError:  # an extension type: its instances keep compute only
+        pass
 
 
 def catalogue() -> tuple[str, ...]:
@@ -227,8 +246,9 @@ def build(name: str, nominal: Robot, dt: float = 1e-3, **overrides: object) -> C
             an override the law does not take (its options listed); the law's own errors for
             bad values (GainError and the like).
     """
+    as_robot("nominal", nominal)
     e = entry(name)
-    nominal_robot(nominal)
+    as_robot("nominal", nominal, "the controller's nominal model, never the plant")
     options = e.options
     if options is not None:
         for key in overrides:

@@ -72,10 +72,19 @@ from ..exceptions import GainError, NonFiniteError, NotAScaraError
 from ..model import scara_regressor
 from ..model.dynamics import reference_torque
 from ..model.parameters import D2, D3
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara import scara_geometry
 from ..model.scara_regressor import COLUMNS
-from .controller import Controller, ReferencePoint, diagonal_gain, exponent, memoryless, nominal_robot, nonnegative
+from .controller import (
+    CheckedCall,
+    Controller,
+    ReferencePoint,
+    diagonal_gain,
+    exponent,
+    memoryless,
+    nominal_robot,
+    nonnegative,
+)
 from .laws import tsm
 from .registry import Law, StateLaw, register
 
@@ -195,7 +204,7 @@ def robust_column_indices(value: object, m: int) -> tuple[int, ...]:
     return tuple(sorted(out))
 
 
-class TerminalSlidingController:
+class TerminalSlidingController(CheckedCall):
     """Terminal sliding control on a nominal model.
 
     Args:
@@ -388,6 +397,7 @@ def closed_form(robot: Robot) -> tuple[RegressorFn | None, np.ndarray | None]:
     Args:
         robot: the controller's nominal robot.
     """
+    as_robot("robot", robot)
     try:
         d2, d3 = scara_geometry(robot)
     except NotAScaraError:
@@ -399,6 +409,7 @@ def closed_form(robot: Robot) -> tuple[RegressorFn | None, np.ndarray | None]:
 
 def with_closed_form(robot: Robot, options: dict[str, object]) -> dict[str, object]:
     """``options`` with the closed form's ``regressor`` and ``theta0`` (:func:`closed_form`) unless given."""
+    as_robot("robot", robot)
     if "regressor" in options or "theta0" in options:
         return options
     y, th = closed_form(robot)
@@ -416,6 +427,7 @@ def linearisation(controller: TerminalSlidingController, nominal: Robot) -> tupl
         (the law, how) when r = 1, no discontinuous robust term and a finite surface slope;
         else (None, the reason: ρ(J) = ∞).
     """
+    as_robot("nominal", nominal)
     if controller.r < 1:
         return None, f"infinite slope of K sig(s)^r at s = 0 (r = {controller.r:.4g} < 1)"
     if controller.rho > 0 and controller.boundary_layer == 0:

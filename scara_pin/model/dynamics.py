@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import as_vector, finite_result, finite_scalar_result
 from ..exceptions import InvalidInputError
-from .robot import Robot
+from .robot import Robot, as_robot
 
 #: M(q), (nv, nv), full and symmetric: ``mass(model, data, q)`` (CRBA).
 mass = pin.crba
@@ -98,6 +98,7 @@ def mass_matrix(robot: Robot, q: ArrayLike) -> np.ndarray:
         robot: the robot (its model and data).
         q: configuration, shape (nq,) [rad | m].
     """
+    as_robot("robot", robot)
     model = robot.model
     q = as_vector("q", q, model.nq)
     m = mass(model, robot.data, q)
@@ -118,6 +119,7 @@ def coriolis_matrix(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         C(q, q̇), shape (nv, nv), such that C(q, q̇) q̇ is the Coriolis and centrifugal torque
         [N·m | N].
     """
+    as_robot("robot", robot)
     q, v = _q(robot, q), _v(robot, "v", v)
     return finite_result("coriolis_matrix", coriolis(robot.model, robot.data, q, v), ("q", "v"), q, v)
 
@@ -129,6 +131,7 @@ def gravity(robot: Robot, q: ArrayLike) -> np.ndarray:
         robot: the robot (its model and data).
         q: configuration, shape (nq,) [rad | m].
     """
+    as_robot("robot", robot)
     q = _q(robot, q)
     return finite_result("gravity", generalized_gravity(robot.model, robot.data, q), ("q",), q)
 
@@ -142,6 +145,7 @@ def inverse_dynamics(robot: Robot, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> 
         v: velocity q̇, shape (nv,) [rad/s | m/s].
         a: acceleration q̈, shape (nv,) [rad/s² | m/s²].
     """
+    as_robot("robot", robot)
     q, v, a = _q(robot, q), _v(robot, "v", v), _v(robot, "a", a)
     return finite_result("inverse_dynamics", rnea(robot.model, robot.data, q, v, a), ("q", "v", "a"), q, v, a)
 
@@ -155,6 +159,7 @@ def forward_dynamics(robot: Robot, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -
         v: velocity q̇, shape (nv,) [rad/s | m/s].
         tau: joint torques τ, shape (nv,) [N·m | N].
     """
+    as_robot("robot", robot)
     q, v, tau = _q(robot, q), _v(robot, "v", v), _v(robot, "tau", tau)
     try:
         a = aba(robot.model, robot.data, q, v, tau)
@@ -171,6 +176,7 @@ def nonlinear_effects(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         q: configuration, shape (nq,) [rad | m].
         v: velocity q̇, shape (nv,) [rad/s | m/s].
     """
+    as_robot("robot", robot)
     q, v = _q(robot, q), _v(robot, "v", v)
     return finite_result("nonlinear_effects", pin.nonLinearEffects(robot.model, robot.data, q, v), ("q", "v"), q, v)
 
@@ -183,6 +189,7 @@ def kinetic_energy(robot: Robot, q: ArrayLike, v: ArrayLike) -> float:
         q: configuration, shape (nq,) [rad | m].
         v: velocity q̇, shape (nv,) [rad/s | m/s].
     """
+    as_robot("robot", robot)
     q, v = _q(robot, q), _v(robot, "v", v)
     with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, named
         energy = float(0.5 * v @ mass(robot.model, robot.data, q) @ v)
@@ -196,6 +203,7 @@ def potential_energy(robot: Robot, q: ArrayLike) -> float:
         robot: the robot (its model and data).
         q: configuration, shape (nq,) [rad | m].
     """
+    as_robot("robot", robot)
     q = _q(robot, q)
     energy = float(pin.computePotentialEnergy(robot.model, robot.data, q))
     return finite_scalar_result("potential_energy", energy, ("q",), q)

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import as_array, real_array
 from ..exceptions import InvalidInputError
-from .robot import Robot
+from .robot import Robot, as_robot
 
 #: v_s of the Coulomb term's tanh [rad/s | m/s] (module docstring: RK4 stability at 0.5 ms).
 VELOCITY_SCALE = 0.05
@@ -78,6 +78,7 @@ def plant_friction(robot: Robot) -> tuple[np.ndarray, np.ndarray] | None:
 
     The simulator calls this once per run: None keeps its frictionless path bit for bit.
     """
+    as_robot("robot", robot)
     viscous = np.asarray(robot.model.damping, dtype=float).copy()
     coulomb = np.asarray(robot.model.friction, dtype=float).copy()
     if not (viscous.any() or coulomb.any()):
@@ -87,6 +88,7 @@ def plant_friction(robot: Robot) -> tuple[np.ndarray, np.ndarray] | None:
 
 def friction_meta(robot: Robot) -> dict | None:
     """The plant's friction as plain data for a result's ``meta`` (None when frictionless)."""
+    as_robot("robot", robot)
     law = plant_friction(robot)
     if law is None:
         return None
@@ -122,8 +124,7 @@ def with_friction(
     Raises:
         InvalidInputError: a negative, non-finite or mis-shaped coefficient (named).
     """
-    if not isinstance(robot, Robot):
-        raise InvalidInputError("robot", robot, "a scara_pin Robot")
+    as_robot("robot", robot)
     nv = robot.nv
     fv = None if viscous is None else _coefficients("viscous", viscous, nv, "N·m·s/rad | N·s/m")
     fc = None if coulomb is None else _coefficients("coulomb", coulomb, nv, "N·m | N")
@@ -137,6 +138,7 @@ def with_friction(
 
 def friction_parameter_names(robot: Robot) -> tuple[str, ...]:
     """``"<joint>.Fv"`` per dof, then ``"<joint>.Fc"`` per dof (``[k]`` for a multi-dof joint)."""
+    as_robot("robot", robot)
     model = robot.model
     names: dict[str, list[str]] = {"Fv": [], "Fc": []}
     for kind, out in names.items():
@@ -148,4 +150,5 @@ def friction_parameter_names(robot: Robot) -> tuple[str, ...]:
 
 def friction_parameters(robot: Robot) -> np.ndarray:
     """(F_v, F_c) stacked, (2 nv,) [N·m·s/rad | N·s/m, then N·m | N], in :func:`friction_parameter_names` order."""
+    as_robot("robot", robot)
     return np.concatenate([np.asarray(robot.model.damping, float), np.asarray(robot.model.friction, float)])

@@ -51,7 +51,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import as_array, finite_result, real_array
 from ..exceptions import InvalidInputError, ShapeError
-from .robot import Robot
+from .robot import Robot, as_robot
 
 #: The elbow branch of the inverse kinematics: ``"right"`` is q2 > 0, ``"left"`` is q2 < 0.
 Elbow = Literal["right", "left"]
@@ -116,6 +116,7 @@ def forward_kinematics(robot: Robot, q: ArrayLike) -> np.ndarray:
     Raises:
         ShapeError, NonFiniteError: ``q`` has the wrong shape or non-finite entries.
     """
+    as_robot("robot", robot)
     qs, single = _rows("q", q, robot.model.nq)
     model, data, fid = robot.model, robot.data, robot.tool_frame_id
     out = np.empty((qs.shape[0], 4))
@@ -146,6 +147,7 @@ def task_jacobian(robot: Robot, q: ArrayLike) -> np.ndarray:
     Raises:
         ShapeError, NonFiniteError: bad ``q``.
     """
+    as_robot("robot", robot)
     qs, single = _rows("q", q, robot.model.nq)
     out = finite_result("task_jacobian", _task_jacobians(robot, qs), ("q",), qs)
     return out[0] if single else out
@@ -183,6 +185,7 @@ def task_jacobian_derivative(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.nda
     Raises:
         ShapeError, NonFiniteError: bad ``q`` or ``v``, or different numbers of rows.
     """
+    as_robot("robot", robot)
     qs, single = _rows("q", q, robot.model.nq)
     vs, single_v = _rows("v", v, robot.model.nv)
     if qs.shape[0] != vs.shape[0] or single != single_v:

@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 from .._validation import as_array, as_vector, finite_product, finite_result, integer_at_least, real_in
 from ..exceptions import InvalidInputError
 from .regressor import _bodies, slotine_li_regressor, standard_parameter_names, standard_parameters, torque_regressor
-from .robot import Robot
+from .robot import Robot, as_robot
 
 #: Default relative rank tolerance of :func:`base_parameters`.
 DEFAULT_TOLERANCE = 1e-8
@@ -271,6 +271,7 @@ def random_sample(robot: Robot, gen: np.random.Generator) -> tuple[np.ndarray, .
     Returns:
         (q, v, v_ref, a_ref): q (nq,) [rad | m], the others (nv,) [rad/s | m/s, rad/s² | m/s²].
     """
+    as_robot("robot", robot)
     model = robot.model
     q = pin.integrate(model, pin.neutral(model), gen.standard_normal(model.nv))
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
@@ -328,6 +329,7 @@ def base_parameters(
         The reduction; for the SCARA, rank 11 (``tests/test_regressor.py`` shows it equals the
         Khalil–Dombre grouping of :mod:`scara_pin.model.parameters`).
     """
+    as_robot("robot", robot)
     names = standard_parameter_names(robot, friction=bool(friction))
     n = len(names)
     if not (isinstance(kind, str) and kind in KINDS):
@@ -411,6 +413,7 @@ def base_regressor_function(
         (regressor, theta0): ``regressor(q, v, v_ref, a_ref)`` → Y_base, (nv, r), with
         Y_base θ = M q̈r + C q̇r + G; and θ0 = the robot's base parameters, (r,).
     """
+    as_robot("robot", robot)
     base = base_parameters(robot) if base is None else base
     theta0 = base.parameters(standard_parameters(robot))
 

@@ -66,7 +66,7 @@ from .._validation import as_vector, finite_result
 from ..exceptions import InvalidInputError
 from .dynamics import reference_torque
 from .friction import friction_columns, friction_parameter_names, friction_parameters
-from .robot import Robot
+from .robot import Robot, as_robot
 
 #: Names of Pinocchio's ten dynamic parameters of a body (toDynamicParameters order).
 BODY_PARAMETER_NAMES: tuple[str, ...] = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -84,6 +84,7 @@ def standard_parameters(robot: Robot, *, friction: bool = False) -> np.ndarray:
     with ``friction``, then F_v = ``model.damping`` [N·m·s/rad | N·s/m] and F_c =
     ``model.friction`` [N·m | N] (module docstring).
     """
+    as_robot("robot", robot)
     model = robot.model
     parts = [np.asarray(model.inertias[b].toDynamicParameters()) for b in _bodies(model)]
     parts.append(np.asarray(model.armature, dtype=float))
@@ -102,6 +103,7 @@ def standard_parameter_names(robot: Robot, *, friction: bool = False) -> tuple[s
         robot: the robot; the joint names are ``robot.model.names``.
         friction: append the friction parameters' names.
     """
+    as_robot("robot", robot)
     model = robot.model
     names = [f"{model.names[b]}.{p}" for b in _bodies(model) for p in BODY_PARAMETER_NAMES]
     for b in _bodies(model):
@@ -133,6 +135,7 @@ def torque_regressor(robot: Robot, q: ArrayLike, v: ArrayLike, a: ArrayLike, *, 
     Returns:
         Y [units of τ per unit of π: N·m/kg, …]; rows in model order.
     """
+    as_robot("robot", robot)
     q, v, a = _state(robot, q, v=v, a=a)
     try:
         body = pin.computeJointTorqueRegressor(robot.model, robot.data, q, v, a)
@@ -175,6 +178,7 @@ def slotine_li_regressor(
     Raises:
         InvalidInputError: a wrong shape or a non-finite entry (named), an unknown method.
     """
+    as_robot("robot", robot)
     q, v, v_ref, a_ref = _state(robot, q, v=v, v_ref=v_ref, a_ref=a_ref)
     if method not in ("recursive", "linearity"):
         raise InvalidInputError("method", method, "'recursive' or 'linearity'")
@@ -253,6 +257,7 @@ def christoffel_coriolis_matrix(robot: Robot, q: ArrayLike, v: ArrayLike) -> np.
     Raises:
         InvalidInputError: nq ≠ nv (free flyers, spherical or continuous joints), bad q, v.
     """
+    as_robot("robot", robot)
     model = robot.model
     if model.nq != model.nv:
         raise InvalidInputError(

@@ -74,6 +74,21 @@ class Robot:
     parameters_fn: ParametersFn | None = field(default=None, repr=False)
     _local: threading.local = field(default_factory=threading.local, init=False, repr=False)
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.model, pin.Model):
+            raise InvalidInputError("model", self.model, "a pin.Model")
+        for key in ("name", "tool_frame", "source"):
+            if not isinstance(getattr(self, key), str):
+                raise InvalidInputError(key, getattr(self, key), "a string")
+        if not self.model.existFrame(self.tool_frame):
+            raise InvalidInputError("tool_frame", self.tool_frame, "a frame of the model")
+        if self.tool_frame_id != self.model.getFrameId(self.tool_frame):
+            raise InvalidInputError("tool_frame_id", self.tool_frame_id, f"the index of {self.tool_frame!r}")
+        if not (isinstance(self.package_dirs, tuple) and all(isinstance(d, str) for d in self.package_dirs)):
+            raise InvalidInputError("package_dirs", self.package_dirs, "a tuple of directory names (str)")
+        if self.parameters_fn is not None and not callable(self.parameters_fn):
+            raise InvalidInputError("parameters_fn", self.parameters_fn, "None or a callable robot → parameters")
+
     @property
     def data(self) -> pin.Data:
         """This thread's Pinocchio data for ``model`` (scratch space of the algorithms).
@@ -146,6 +161,40 @@ class Robot:
             f"Robot(name={self.name!r}, nq={self.nq}, nv={self.nv}, "
             f"tool_frame={self.tool_frame!r}, source={self.source!r})"
         )
+
+
+def as_robot(name: str, value: object, role: str = "", *, optional: bool = False) -> Robot | None:
+    """``value`` itself if it is a :class:`Robot`, else InvalidInputError naming ``name``.
+
+    The check of every public function that takes a robot (``robot``, ``nominal``, ``plant``),
+    before anything reads ``value.model``: None, a string, a bare ``pin.Model`` or a path would
+    otherwise end in AttributeError ``'model'`` deep inside the call.
+
+    Args:
+        name: the argument's name, for the message.
+        value: the candidate.
+        role: what the robot is for, for the message (e.g. ``"the simulated plant"``).
+        optional: None is allowed too (a parameter ``Robot | None``, None meaning a default).
+
+    Returns:
+        ``value``.
+
+    Raises:
+        InvalidInputError: ``value`` is not a Robot (the message says what it is, and how to
+            make a Robot from a path or a ``pin.Model``).
+    """
+    if isinstance(value, Robot) or (optional and value is None):
+        return value
+    expected = f"a scara_pin Robot ({role})" if role else "a scara_pin Robot"
+    if optional:
+        expected += " or None"
+    if isinstance(value, pin.Model):
+        detail = "a bare pin.Model: load the robot with load_urdf or load_scara"
+    elif isinstance(value, str | os.PathLike):
+        detail = "a path, not a robot: load it with load_urdf"
+    else:
+        detail = f"a {type(value).__name__}"
+    raise InvalidInputError(name, value, expected, detail)
 
 
 def load_urdf(

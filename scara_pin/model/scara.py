@@ -21,7 +21,7 @@ from .. import _json as strict_json
 from ..exceptions import NotAScaraError
 from .dynamics import gravity, mass_matrix
 from .parameters import TABLE1, group_base_parameters, scara_link_inertias
-from .robot import Robot, build_model, finish_robot, load_urdf
+from .robot import Robot, as_robot, build_model, finish_robot, load_urdf
 from .scara_urdf import REAL_URDF_NAME, packaged_urdf_path
 
 log = logging.getLogger(__name__)
@@ -122,6 +122,7 @@ def scara_geometry(robot: Robot) -> tuple[float, float]:
     Raises:
         NotAScaraError: the model lacks that structure; the message says what it has instead.
     """
+    as_robot("robot", robot)
     model = robot.model
     kinds = tuple(model.joints[i].shortname() for i in range(1, model.njoints))
     if kinds != _SCARA_JOINTS or list(model.parents[1:]) != [0, 1, 2, 3]:
@@ -167,6 +168,7 @@ def scara_base_parameters(robot: Robot) -> dict[str, float]:
     Raises:
         NotAScaraError: the model is not a SCARA (see :func:`scara_geometry`).
     """
+    as_robot("robot", robot)
     d2, d3 = scara_geometry(robot)
     model = robot.model
     mass, moments, zz = np.zeros(4), np.zeros((4, 2)), np.zeros(4)

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 from .._validation import finite_result
 from ..exceptions import InvalidInputError, SingularityError, SingularityWarning, UnreachableTargetError
 from .kinematics import _REACH_RTOL, ELBOW_SINGULARITY_THRESHOLD, Elbow, _elbow_sign, _rows
-from .robot import Robot
+from .robot import Robot, as_robot
 from .scara import scara_geometry
 
 #: Relative slack on the joint limits (and at least 1e-12 rad or m): a joint this close beyond
@@ -360,6 +360,7 @@ def inverse_kinematics(robot: Robot, pose: ArrayLike, *, elbow: Elbow = "right")
         SingularityWarning: a solution has |q2| < :data:`~scara_pin.model.kinematics.ELBOW_SINGULARITY_THRESHOLD` (arm
             nearly stretched): the pose is reached, but J is nearly singular there.
     """
+    as_robot("robot", robot)
     sign = _elbow_sign(elbow)
     poses, single = _rows("pose", pose, 4)
     geom = ScaraKinematics.from_robot(robot)

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..exceptions import InvalidInputError
-from .robot import Robot
+from .robot import Robot, as_robot
 from .scara import scara_geometry
 
 
@@ -43,6 +43,7 @@ def scara_mjcf_xml(robot: Robot, *, timestep: float = 1e-4) -> str:
         NotAScaraError: ``robot`` is not a SCARA.
         InvalidInputError: a non-positive timestep.
     """
+    as_robot("robot", robot)
     scara_geometry(robot)
     if not (isinstance(timestep, int | float) and not isinstance(timestep, bool) and 0 < timestep < 1):
         raise InvalidInputError("timestep", timestep, "a step in (0, 1) [s]")

@@ -27,7 +27,7 @@ from .._validation import as_vector, finite_result
 from ..exceptions import InvalidInputError
 from .friction import friction_columns, friction_parameters
 from .parameters import D2, D3, GRAVITY, group_base_parameters
-from .robot import Robot
+from .robot import Robot, as_robot
 from .scara import scara_geometry
 
 #: Columns of :func:`regressor`: the paper's order, ZZ3 and ZZ4 merged into ZZ3R, M4 appended.
@@ -169,6 +169,7 @@ def friction_values(robot: Robot) -> dict[str, float]:
 
     Units: N·m·s/rad (Fv1–Fv3), N·s/m (Fv4), N·m (Fc1–Fc3), N (Fc4).
     """
+    as_robot("robot", robot)
     return dict(zip(FRICTION_COLUMNS, (float(x) for x in friction_parameters(robot))))
 
 
@@ -188,6 +189,7 @@ def scara_grouping(robot: Robot) -> np.ndarray:
     Raises:
         InvalidInputError: the robot is not a SCARA (:func:`scara_pin.model.scara.scara_geometry`).
     """
+    as_robot("robot", robot)
     d2, d3 = scara_geometry(robot)
     n = 44
     beta = np.zeros((len(COLUMNS), n))

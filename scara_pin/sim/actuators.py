@@ -27,7 +27,7 @@ import numpy as np
 
 from .._validation import as_vector, real_array
 from ..exceptions import InvalidInputError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 
 
 class TorqueLimit(enum.Enum):
@@ -43,6 +43,7 @@ def torque_limit(plant: Robot, limit: object) -> np.ndarray | None:
     Raises:
         InvalidInputError: a string, a wrong shape, or a limit ≤ 0, naming ``torque_limit``.
     """
+    as_robot("plant", plant)
     if limit is None:
         return None
     if limit is TorqueLimit.MODEL:

@@ -49,7 +49,7 @@ import pinocchio as pin
 from .._validation import as_array, real_scalar
 from ..control.references import JointReference, JointSine, TabulatedReference, as_reference_point, reference_function
 from ..exceptions import InvalidInputError, ScaraPinError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara_ik import ScaraKinematics
 from .results import SimulationResult
 
@@ -64,6 +64,7 @@ def tool_positions(robot: Robot, qs: np.ndarray) -> np.ndarray:
     model) the closed form, vectorised; for any other robot Pinocchio's forward kinematics,
     one configuration at a time. The two agree to rounding (tests/test_kinematics.py).
     """
+    as_robot("robot", robot)
     try:
         return ScaraKinematics.from_robot(robot).positions(qs)
     except ScaraPinError:  # not a SCARA: the general route
@@ -173,6 +174,7 @@ def with_fine(
     output_rate: float,
 ) -> SimulationResult:
     """``result`` with its ``fine`` record (and ``output_rate`` = m/dt in its meta), from the RK4 nodes."""
+    as_robot("plant", plant)
     nq = result.q.shape[1]
     dt = result.dt
     t = np.append((result.t[:-1, None] + (dt / m) * np.arange(m)).ravel(), result.t[-1])

@@ -39,7 +39,7 @@ from .._validation import real_array
 from ..control.controller import Controller
 from ..control.references import TabulatedReference, as_reference_point, reference_function
 from ..exceptions import InvalidInputError, SimulationDivergedError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from .dense import tool_positions
 from .results import SimulationResult
 from .simulator import _ticks, check_run
@@ -124,6 +124,7 @@ def simulate_elastic(
         RunLimitError: a run beyond simulate's resource bounds, before it starts.
         SimulationDivergedError: a non-finite state or torque, or an error beyond ``max_error``.
     """
+    as_robot("plant", plant)
     model, data = plant.model, plant.data
     n = model.nv
     if model.nq != n:

@@ -18,7 +18,7 @@ import pinocchio as pin
 from .._validation import real_scalar
 from ..exceptions import InvalidInputError, PhysicalConsistencyError
 from ..model.parameters import NOMINAL_BASE, TABLE1, Payload, fit_free_choices, perturb, scara_link_inertias
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara import scara_base_parameters, scara_geometry
 
 
@@ -50,6 +50,7 @@ def scara_plant(
         NotAScaraError: ``nominal`` is not a SCARA.
         PhysicalConsistencyError: no rigid SCARA has these base parameters.
     """
+    as_robot("nominal", nominal)
     scara_geometry(nominal)
     values = {**NOMINAL_BASE, **(base or {})}
     links, armature = scara_link_inertias(values, fit_free_choices(values))
@@ -87,6 +88,7 @@ def perturbed_plant(nominal: Robot, fractions: Mapping[str, float], *, name: str
         InvalidInputError: an unknown name or a fraction ≤ −1.
         PhysicalConsistencyError: no rigid SCARA has the perturbed base parameters.
     """
+    as_robot("nominal", nominal)
     return scara_plant(nominal, perturb(scara_base_parameters(nominal), fractions), name=name)
 
 
@@ -125,6 +127,7 @@ def random_plants(
     Raises:
         PhysicalConsistencyError: ``max_tries`` draws in a row were infeasible.
     """
+    as_robot("nominal", nominal)
     if not _integer(count) or not 0 <= count <= MAX_PLANTS:
         raise InvalidInputError("count", count, f"an integer in [0, {MAX_PLANTS}]")
     if not _integer(max_tries) or not 1 <= max_tries <= MAX_TRIES:

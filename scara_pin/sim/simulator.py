@@ -79,7 +79,7 @@ from ..control.references import TabulatedReference, as_reference_point, referen
 from ..exceptions import InvalidInputError, RunLimitError, ShapeError, SimulationDivergedError
 from ..model.dynamics import aba
 from ..model.friction import friction_meta, friction_torque, plant_friction
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from . import actuators
 from .actuators import TorqueLimit
 from .dense import fine_nodes, fine_steps, tool_positions, with_fine
@@ -189,8 +189,7 @@ def simulate(
         SimulationDivergedError: non-finite state or torque, or an error beyond ``max_error``.
         JointLimitError: under :attr:`JointLimits.RAISE`, a joint beyond its position limit.
     """
-    if not isinstance(plant, Robot):
-        raise InvalidInputError("plant", plant, "a scara_pin Robot (the simulated plant)")
+    as_robot("plant", plant, "the simulated plant")
     if not (callable(getattr(controller, "compute", None)) and callable(getattr(controller, "reset", None))):
         raise InvalidInputError("controller", controller, "a Controller (reset() and compute(t, q, v, reference))")
     model, data = plant.model, plant.data

@@ -44,7 +44,7 @@ from ..control import registry
 from ..control.computed_torque import PAPER_KP, PAPER_KV
 from ..control.references import hold
 from ..exceptions import GainError, InvalidInputError, SimulationDivergedError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..sim.simulator import simulate
 from .sampled_loop import hold_reference
 
@@ -214,6 +214,7 @@ def check_growth(
         ticks: periods simulated (a multiple of 4, ≥ 8).
         offset: the initial offset of the joint [rad | m].
     """
+    as_robot("nominal", nominal)
     if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 8 or ticks % 4:
         raise InvalidInputError("ticks", ticks, "a multiple of 4, ≥ 8")
     ref = hold_reference(nominal)

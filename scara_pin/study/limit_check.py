@@ -21,7 +21,7 @@ from .._validation import real_scalar
 from ..control.controller import Controller, ReferencePoint
 from ..control.references import hold
 from ..exceptions import ImplicitSolverError, InvalidInputError, SimulationDivergedError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..sim.simulator import simulate
 from .sampled_loop import ControllerFactory, StabilityLimit, hold_reference
 
@@ -114,6 +114,7 @@ def regulation_run(
         offset: the initial offset [rad | m].
         joint: the joint offset (0-based), or None for every joint.
     """
+    as_robot("nominal", nominal)
     period = _positive("period", period, "[s]")
     if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 8:
         raise InvalidInputError("ticks", ticks, "an integer ≥ 8")
@@ -165,6 +166,7 @@ def check_limit(
     Returns:
         (below, above), or None when T* = 0 or unbounded (nothing to bracket).
     """
+    as_robot("nominal", nominal)
     margin = real_scalar("margin", margin, "a relative margin in (0, 1)")
     if not 0 < margin < 1:
         raise InvalidInputError("margin", margin, "a relative margin in (0, 1)")

@@ -27,7 +27,7 @@ from ..control.controller import Controller, ReferencePoint
 from ..control.references import as_reference_point, reference_function
 from ..exceptions import InvalidInputError
 from ..model.dynamics import aba, rnea
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 
 
 class Predictive:
@@ -55,6 +55,7 @@ class Predictive:
         substeps: int = 2,
         horizon: float | None = None,
     ) -> None:
+        as_robot("nominal", nominal)
         if nominal.model.nq != nominal.model.nv:
             raise InvalidInputError("nominal", nominal.name, "a robot with nq = nv (vector configurations)")
         if isinstance(delay, bool) or not isinstance(delay, int) or delay < 1:

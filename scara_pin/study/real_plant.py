@@ -48,7 +48,7 @@ from ..control import registry
 from ..control.controller import Controller
 from ..control.references import JointReference
 from ..exceptions import ImplicitSolverError, InvalidInputError, SimulationDivergedError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..sim import actuators
 from ..sim.actuators import TorqueLimit
 from ..sim.metrics import corner_error, stationary_error
@@ -147,6 +147,7 @@ def compensated(nominal: Robot, scenario: Scenario, controller: Controller) -> C
     The predictor's reference (the scenario's path on ``nominal``) is evaluated once a time in
     this process and shared by the compensated runs of the same path (module docstring).
     """
+    as_robot("nominal", nominal)
     if scenario.controller == "CTC":
         controller = registry.build("CTC", nominal, dt=scenario.dt, kv=CTC_DELAY_KV)
     reference = _predicted_reference(nominal, scenario.path, scenario.elbow)
@@ -185,6 +186,7 @@ def inside_limits(result: SimulationResult, plant: Robot) -> bool:
     Then the same run with ``torque_limit=TorqueLimit.MODEL`` is the same run, tick for tick:
     the simulator clips τ to [−limit, limit], which leaves such a τ as it is.
     """
+    as_robot("plant", plant)
     limit = actuators.torque_limit(plant, TorqueLimit.MODEL)
     return bool(np.all(np.abs(result.tau) <= limit))
 
@@ -221,6 +223,7 @@ def real_plant_plan(
     Raises:
         InvalidInputError: an unknown effect or setup (``argument`` names which).
     """
+    as_robot("nominal", nominal, optional=True)
     for name, values, allowed in (("effects", effects, EFFECTS), ("setups", setups, SETUPS)):
         bad = [v for v in values if v not in allowed]
         if bad or not values:

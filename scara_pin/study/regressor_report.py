@@ -23,7 +23,7 @@ from ..model import dynamics as dy
 from ..model import scara_regressor as sr
 from ..model.reduction import base_parameters, identify, random_sample
 from ..model.regressor import christoffel_coriolis_matrix, slotine_li_regressor, standard_parameters, torque_regressor
-from ..model.robot import Robot, load_example_robot
+from ..model.robot import Robot, as_robot, load_example_robot
 from ..model.scara import load_scara
 from . import eq15
 
@@ -43,6 +43,7 @@ def _relative(err: np.ndarray, ref: np.ndarray) -> float:
 
 def with_random_armature(robot: Robot, gen: np.random.Generator) -> Robot:
     """A copy with rotor inertias U(0.01, 0.1) on every dof, so that the armature columns count."""
+    as_robot("robot", robot)
     other = robot.copy()
     other.model.armature = 0.01 + 0.09 * gen.random(robot.nv)
     return other
@@ -63,6 +64,7 @@ def printed_error(robot: Robot, *, samples: int = 200, seed: int = 7) -> dict:
         ``max_abs`` per joint [N·m, N·m, N·m, N], and ``inertia_only`` the relative errors
         at q̇ = q̇r = 0 against M q̈r alone (no gravity), which isolate the inertia blocks.
     """
+    as_robot("robot", robot)
     gen = np.random.default_rng(seed)
     th = eq15.theta_as_printed(robot.parameters)
     err, ref, err_m, ref_m = [], [], [], []
@@ -98,6 +100,7 @@ def identification(robot: Robot, *, samples: int = 500, seed: int = 11, noise_fr
         ``rel_error`` (None where θ = 0), ``std_error`` (predicted), and ``sigmas`` =
         max |θ̂ − θ| / standard error.
     """
+    as_robot("robot", robot)
     gen = np.random.default_rng(seed)
     ys, taus = [], []
     for _ in range(samples):
@@ -298,6 +301,7 @@ def disagreeing_entries(robot: Robot, gen: np.random.Generator, samples: int = 2
     The correct entry of printed column j is the column of its parameter in Pinocchio's base
     regressor expressed in the closed-form base parameters (ZZ3 and ZZ4: the ZZ3R column).
     """
+    as_robot("robot", robot)
     closed = base_parameters(robot).expressed_in(sr.scara_grouping(robot), sr.COLUMNS)
     index = [sr.COLUMNS.index(eq15.PRINTED_TO_BASE[c]) for c in eq15.PRINTED_COLUMNS]
     bad = np.zeros((4, 11), dtype=bool)
@@ -364,6 +368,7 @@ def measured_markdown(robot: Robot | None = None) -> str:
 
     Deterministic (seeded); a test compares the committed block with this text.
     """
+    as_robot("robot", robot, optional=True)
     robot = load_scara() if robot is None else robot
     pe = printed_error(robot)
     ident = identification(robot)

@@ -34,7 +34,7 @@ from .. import _json as strict_json
 from .. import _outputs
 from ..control import registry
 from ..exceptions import InvalidInputError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara import scara_summary
 from ..sim.metrics import SETTLED_HOLD
 from . import parallel
@@ -89,6 +89,7 @@ def scenario_plan(scenarios: Sequence[Scenario] | None = None, nominal: Robot | 
     Returns:
         The plan; its result is one :class:`Record` per scenario, in order.
     """
+    as_robot("nominal", nominal, optional=True)
     scenarios = list(paper_scenarios() if scenarios is None else scenarios)
     laws = registry.entries(dict.fromkeys(sc.controller for sc in scenarios))
     tasks = tuple(Task(_record, (sc, nominal, laws), cost=sc.duration / sc.dt) for sc in scenarios)
@@ -117,6 +118,7 @@ def run_all(
     Raises:
         InvalidInputError: ``nominal`` given with an executor.
     """
+    as_robot("nominal", nominal, optional=True)
     return parallel.run(scenario_plan(scenarios, nominal), executor, progress)
 
 

@@ -72,7 +72,7 @@ from ..control.paths import PAPER_HOLD
 from ..control.references import JointReference
 from ..exceptions import InvalidInputError
 from ..model.dynamics import aba
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..sim.simulator import DEFAULT_SUBSTEPS
 
 #: Finite-difference step of the tick map's Jacobian [rad, rad/s | m, m/s].
@@ -99,6 +99,7 @@ def hold_reference(nominal: Robot, elbow: str = "left") -> ReferencePoint:
     Returns:
         The :class:`~scara_pin.control.controller.ReferencePoint` (q* (nq,) [rad | m], 0, 0).
     """
+    as_robot("nominal", nominal)
     q, v, a = JointReference(robot=nominal, path=PAPER_HOLD, elbow=elbow)(0.0)
     return ReferencePoint(q=np.array(q, float), v=np.zeros_like(v), a=np.zeros_like(a))
 
@@ -122,6 +123,7 @@ def linearised_law(controller: Controller, nominal: Robot) -> tuple[Law | None, 
         InvalidInputError: a controller of no registered law, or one its law cannot linearise
             (a CTC with an integral gain, an ITSM with r = 1 and ρ > 0).
     """
+    as_robot("nominal", nominal)
     law = registry.law_of(controller)
     if law is None:
         expected = f"a controller of a registered law {list(registry.catalogue())}"
@@ -174,6 +176,7 @@ def tick_jacobian(
     Raises:
         InvalidInputError: a non-positive ``dt`` or ``step``, a robot with nq ≠ nv.
     """
+    as_robot("nominal", nominal)
     dt = _positive("dt", dt)
     step = _positive("step", step, "[rad | m]")
     model, data = nominal.model, nominal.data
@@ -246,6 +249,7 @@ def spectral_radius(
         dt: the period T [s].
         substeps: RK4 steps a tick.
     """
+    as_robot("nominal", nominal)
     jac = tick_jacobian(factory(nominal, dt), nominal, dt, substeps=substeps)
     return math.inf if jac is None else float(np.abs(np.linalg.eigvals(jac)).max())
 
@@ -348,6 +352,7 @@ def stability_limit(
     Raises:
         InvalidInputError: non-positive or unordered bounds, ``points`` < 2, ``tolerance`` out of (0, 1).
     """
+    as_robot("nominal", nominal)
     _, how = linearised_law(factory(nominal, _positive("low", low)), nominal)
 
     def radius(t: float) -> float:

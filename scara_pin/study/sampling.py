@@ -31,7 +31,7 @@ from .._validation import real_array
 from ..control import registry
 from ..control.controller import Controller
 from ..exceptions import ImplicitSolverError, InvalidInputError, SimulationDivergedError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..sim import chatter
 from ..sim.metrics import STATIONARY_WINDOW, stationary_error
 from ..sim.simulator import GRID_TOLERANCE
@@ -67,6 +67,7 @@ def default_controllers(nominal: Robot, names: Sequence[str] = SWEPT) -> dict[st
         nominal: the controller's nominal SCARA (unused: each factory takes its robot).
         names: registered law names (refused by name when unknown).
     """
+    as_robot("nominal", nominal)
     return {registry.resolve(name): functools.partial(_built, registry.resolve(name)) for name in names}
 
 
@@ -287,6 +288,7 @@ def sweep_plan(
     Raises:
         InvalidInputError: as :func:`sweep_period`.
     """
+    as_robot("nominal", nominal, optional=True)
     _, tasks, settings = _sweep(controllers, periods, nominal, duration, window)
     return Plan("period sweep", tasks, functools.partial(_assemble, settings), local=nominal is not None)
 
@@ -346,6 +348,7 @@ def period_plan(
     Raises:
         InvalidInputError: as :func:`sweep_period`.
     """
+    as_robot("nominal", nominal, optional=True)
     controllers, tasks, settings = _sweep(controllers, periods, nominal, duration, window)
     limits = tuple(Task(_limit, (f, nominal)) for f in controllers.values())
     finish = functools.partial(_study, settings, tuple(controllers))

@@ -43,7 +43,7 @@ from ..control.terminal_sliding import GFTSM_ALPHA, TerminalSlidingController
 from ..control.terminal_sliding import LAW as TSM_LAW
 from ..exceptions import InvalidInputError
 from ..model import scara_regressor as sr
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara import load_scara
 from ..model.scara_ik import inverse_kinematics
 from ..sim.disturbances import PositionKick
@@ -228,6 +228,7 @@ def paper_scenarios() -> list[Scenario]:
 
 def make_plant(nominal: Robot, scenario: Scenario) -> Robot:
     """The scenario's plant: the nominal SCARA, or one with perturbed base parameters."""
+    as_robot("nominal", nominal)
     if scenario.plant_fractions:
         return perturbed_plant(nominal, scenario.plant_fractions, name="plant")
     return nominal.copy(name="plant")
@@ -235,6 +236,8 @@ def make_plant(nominal: Robot, scenario: Scenario) -> Robot:
 
 def parameter_error_norm(nominal: Robot, plant: Robot) -> float:
     """‖θ0 − θ‖ over the base parameters in the paper's regressor columns [mixed units]."""
+    as_robot("nominal", nominal)
+    as_robot("plant", plant)
     return float(np.linalg.norm(sr.theta(nominal.parameters) - sr.theta(plant.parameters)))
 
 
@@ -257,6 +260,8 @@ def make_controller(nominal: Robot, scenario: Scenario, plant: Robot | None = No
         :class:`~scara_pin.control.adaptive_sliding.AdaptiveTerminalSlidingController`
         (``"ATSM"``: its defaults), its ``name`` the scenario's controller.
     """
+    as_robot("nominal", nominal)
+    as_robot("plant", plant, optional=True)
     overrides = {}
     if scenario.rho is not RhoChoice.PAPER:  # the paper's ρ is each law's default
         if scenario.rho is RhoChoice.BOUND:
@@ -298,6 +303,7 @@ def initial_state(nominal: Robot, scenario: Scenario, reference: Callable) -> tu
     Returns:
         (q0, v0), each (4,) [rad | m], [rad/s | m/s].
     """
+    as_robot("nominal", nominal)
     q_d, v_d, _ = reference(0.0)
     if scenario.start_offset == 0:
         q0 = np.array(q_d, dtype=float)
@@ -326,6 +332,8 @@ def run_scenario(
         **options: more arguments of :func:`~scara_pin.sim.simulator.simulate`
             (``output_rate``, ``substeps``, …).
     """
+    as_robot("nominal", nominal, optional=True)
+    as_robot("plant", plant, optional=True)
     nominal = nominal or load_scara()
     plant = plant or make_plant(nominal, scenario)
     reference = JointReference(robot=nominal, path=scenario.path, elbow=scenario.elbow)

@@ -39,7 +39,7 @@ import numpy as np
 from ..control import registry
 from ..control.gains import ROBUST_COLUMNS_NO_GRAVITY
 from ..control.terminal_sliding import PAPER_K, PAPER_LAMBDA, PAPER_RHO
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara import load_scara
 from ..sim.chatter import increment_sign_change_rate
 from ..sim.metrics import corner_error, recovery_time, settling_time, stationary_error
@@ -120,6 +120,7 @@ def evaluate(nominal: Robot, k_factor: float, lambda_floor: float, ctc: Simulati
     Returns:
         The :class:`Candidate`.
     """
+    as_robot("nominal", nominal)
     ctrl = registry.build("ITSM", nominal, dt=CIRCLE.dt, **candidate_gains(k_factor, lambda_floor))
     res = run_scenario(CIRCLE, nominal, controller=ctrl, output_rate=10_000)
     stat = stationary_error(res.fine, STATIONARY)

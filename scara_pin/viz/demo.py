@@ -11,7 +11,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import positive_scalar
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara import load_scara
 from .limits import check_playback
 from .motion import tool_path
@@ -54,6 +54,7 @@ def demo_motion(robot: Robot, *, duration: float = 4.0, rate: float = 50.0) -> t
     Returns:
         ``(t, q)``: t (N,) [s] and q (N, nq) [rad | m].
     """
+    as_robot("robot", robot)
     duration = check_playback("duration", positive_scalar("duration", duration))
     rate = positive_scalar("rate", rate)
     model = robot.model
@@ -84,6 +85,7 @@ def demo_result(robot: Robot | None = None, *, duration: float = 4.0, rate: floa
         duration: period of the desired motion [s].
         rate: samples per second [1/s].
     """
+    as_robot("robot", robot, optional=True)
     if robot is None:
         robot = load_scara()
     t, q_desired = demo_motion(robot, duration=duration, rate=rate)

@@ -25,7 +25,7 @@ import pinocchio as pin
 from lxml import etree
 
 from ..exceptions import MeshError, UnsafeMeshError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 
 _PACKAGE, _FILE = "package://", "file://"
 
@@ -39,6 +39,7 @@ def allowed_dirs(robot: Robot) -> tuple[str, ...]:
     Returns:
         The directories, symbolic links resolved, without repeats.
     """
+    as_robot("robot", robot)
     dirs = [os.path.dirname(os.path.abspath(robot.source)), *robot.package_dirs]
     return tuple(dict.fromkeys(os.path.realpath(d) for d in dirs))
 
@@ -92,6 +93,7 @@ def check_mesh_names(robot: Robot) -> None:
     Raises:
         UnsafeMeshError: a mesh resolves outside; the message names it and where it resolves.
     """
+    as_robot("robot", robot)
     dirs = allowed_dirs(robot)
     for name in mesh_names(robot.source):
         for path in candidates(name, robot.source, robot.package_dirs):
@@ -113,6 +115,7 @@ def visual_model(robot: Robot, *, allow_outside: bool = False) -> pin.GeometryMo
         UnsafeMeshError: a mesh resolves outside :func:`allowed_dirs` (unless ``allow_outside``).
         MeshError: Pinocchio cannot load a mesh (missing file, unknown format).
     """
+    as_robot("robot", robot)
     if not allow_outside:
         check_mesh_names(robot)
     try:

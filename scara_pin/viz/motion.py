@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import as_array
 from ..exceptions import InvalidInputError, ShapeError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ._meshcat import SCENE_ROOT, import_meshcat
 from .limits import check_playback
 
@@ -118,6 +118,7 @@ def tool_path(robot: Robot, q: ArrayLike) -> np.ndarray:
     Returns:
         Positions of the tool frame origin in the world frame, shape (N, 3) [m].
     """
+    as_robot("robot", robot)
     q = as_array("q", q, (None, robot.nq))
     model = robot.model
     data = model.createData()

@@ -48,7 +48,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import as_array, as_vector, positive_scalar, real_scalar
 from ..exceptions import InvalidInputError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from ..model.scara import load_scara
 from . import camera, limits
 from ._meshcat import SCENE_ROOT, import_meshcat, import_module
@@ -486,6 +486,7 @@ def motion_of(
             or not (start, stop) with start < stop; ``magnify`` < 1 or not finite, or ≠ 1 for
             a result without ``q_ref``.
     """
+    as_robot("robot", robot, optional=True)
     if fine not in (None, True, False):
         raise InvalidInputError("fine", fine, "True, False or None (result.fine when present)")
     record = getattr(result, "fine", None) if fine in (None, True) else None
@@ -574,6 +575,7 @@ def show_result(
     Returns:
         The viewer.
     """
+    as_robot("robot", robot, optional=True)
     for attr in ("t", "q"):
         if not hasattr(result, attr):
             raise InvalidInputError(

@@ -35,7 +35,7 @@ from ...batch.control import batched_controller
 from ...batch.simulate import BatchNoise, BatchPlants, BatchResult, simulate_batch
 from ...control.references import JointReference, TabulatedReference
 from ...exceptions import InvalidInputError
-from ...model.robot import Robot
+from ...model.robot import Robot, as_robot
 from ...model.scara import load_scara
 from ...sim.actuators import TorqueLimit
 from ...sim.chatter import tick_summary
@@ -148,6 +148,7 @@ def run_chunk_batched(settings: Settings, runs: Sequence[int]) -> list[dict[str,
 
 def batched_laws(settings: Settings, nominal: Robot) -> dict[str, object]:
     """Each of the settings' controllers as its batched law, by name, on the nominal model ``nominal``."""
+    as_robot("nominal", nominal)
     scenario = base_scenario(settings)
     return {
         name: batched_controller(make_controller(nominal, with_changes(scenario, controller=name)))
@@ -157,6 +158,7 @@ def batched_laws(settings: Settings, nominal: Robot) -> dict[str, object]:
 
 def implicit_laws(settings: Settings, nominal: Robot) -> bool:
     """Whether one of the settings' controllers runs the implicit TSM (ITSM, ITSM-tuned)."""
+    as_robot("nominal", nominal)
     return any(law.KERNEL_LAW == numba_engine.ITSM_LAW for law in batched_laws(settings, nominal).values())
 
 

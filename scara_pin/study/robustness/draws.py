@@ -15,7 +15,7 @@ import numpy as np
 from ...exceptions import InvalidInputError, PhysicalConsistencyError
 from ...model.friction import REAL_COULOMB, REAL_VISCOUS, with_friction
 from ...model.parameters import TABLE1, Payload, perturb
-from ...model.robot import Robot
+from ...model.robot import Robot, as_robot
 from ...model.scara import scara_base_parameters
 from ...sim.disturbances import MeasurementNoise
 from ...sim.plants import scara_plant
@@ -102,6 +102,7 @@ def build_plant(nominal: Robot, fractions: dict[str, float], payload: float, fri
     Its base parameters scaled, a point mass ``payload`` [kg] at the tool, and the real SCARA's
     joint friction times ``friction``.
     """
+    as_robot("nominal", nominal)
     base = perturb(scara_base_parameters(nominal), fractions)
     plant = scara_plant(nominal, base, payload=Payload(mass=payload, radius=0.0) if payload > 0 else None)
     if friction > 0:
@@ -127,6 +128,7 @@ def run_plant(settings: Settings, run: int, nominal: Robot) -> Plant:
         InvalidInputError: ``argument`` ``"spread"``: :attr:`Settings.max_redraws` draws in a
             row were unrealisable; the detail names the parameter that alone is at fault.
     """
+    as_robot("nominal", nominal)
     for attempt in range(settings.max_redraws):
         fractions, payload, friction = draw(settings, run, attempt)
         try:

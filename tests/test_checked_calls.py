@@ -1,0 +1,218 @@
+"""The checked controller call and the masked-array refusal (issue 25, item 2).
+
+``controller(t, q, v, reference)`` checks its inputs and its torque and then runs the unchecked
+``compute`` that the simulator keeps calling; every registered law gets the same call. Masked
+arrays (numpy.ma) with a masked entry are refused wherever an array enters, by the shared
+helpers of scara_pin._validation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import scara_pin as sp
+from scara_pin.control import PAPER_CIRCLE, CheckedCall, build, catalogue, registry
+from scara_pin.control.controller import ReferencePoint, checked_compute
+from scara_pin.control.references import hold
+from scara_pin.exceptions import InvalidInputError, NonFiniteError, NonFiniteResultError, ShapeError
+
+Q = np.array([0.2, 1.5, 1.5, 0.05])
+V = np.array([0.1, -0.2, 0.3, 0.01])
+REF = ReferencePoint(q=Q + 0.01, v=V * 0.5, a=np.array([0.5, -0.5, 0.2, 0.1]))
+LAWS = [n for n in catalogue() if not n.startswith("Toy")]
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return sp.load_scara()
+
+
+@pytest.mark.parametrize("name", LAWS)
+def test_the_checked_call_is_compute_bit_for_bit(robot, name):
+    """On good inputs the call returns compute's torque, and leaves the same state behind."""
+    a, b = build(name, robot), build(name, robot)
+    for t in (0.0, 1e-3, 2e-3):
+        tau = a(t, Q, V, REF)
+        assert tau.dtype == np.float64 and tau.shape == (4,)
+        np.testing.assert_array_equal(tau, b.compute(t, Q, V, REF))
+    np.testing.assert_array_equal(
+        a(0.0, Q.tolist(), tuple(V), (REF.q, REF.v.tolist(), REF.a)), b.compute(0.0, Q, V, REF)
+    )
+
+
+BAD_TIMES = [math.nan, math.inf, "0", None, True, np.zeros(2), 1j]
+BAD_VECTORS = [
+    (np.zeros((4, 1)), ShapeError),  # the column that returned a plausible, wrong torque
+    (np.zeros(3), ShapeError),
+    (np.zeros(5), ShapeError),
+    (np.zeros((1, 4)), ShapeError),
+    (np.array([0.0, math.nan, 0.0, 0.0]), NonFiniteError),
+    (np.array([0.0, 0.0, math.inf, 0.0]), NonFiniteError),
+    (np.zeros(4, complex), InvalidInputError),
+    ("0000", InvalidInputError),
+    (None, InvalidInputError),
+    (np.ma.masked_array(np.zeros(4), mask=[0, 1, 0, 0]), InvalidInputError),
+    ([0.0, np.ma.masked, 0.0, 0.0], InvalidInputError),
+]
+
+
+@pytest.mark.parametrize("name", LAWS)
+def test_the_checked_call_refuses_each_input_by_name(robot, name):
+    ctrl = build(name, robot)
+    for t in BAD_TIMES:
+        with pytest.raises(InvalidInputError) as info:
+            ctrl(t, Q, V, REF)
+        assert info.value.argument == "t", str(info.value)
+    for value, error in BAD_VECTORS:
+        for argument in ("q", "v"):
+            args = {"q": Q, "v": V, argument: value}
+            with pytest.raises(error) as info:
+                ctrl(0.0, args["q"], args["v"], REF)
+            assert info.value.argument == argument, str(info.value)
+            with pytest.raises(error) as info:
+                fields = {"q": REF.q, "v": REF.v, "a": REF.a, argument: value}
+                ctrl(0.0, Q, V, ReferencePoint(**fields))
+            assert info.value.argument == f"reference.{argument}", str(info.value)
+    for reference in (None, PAPER_CIRCLE, 5, "ref", (Q, V), np.zeros((3, 4)), hold(Q)):
+        with pytest.raises(InvalidInputError) as info:
+            ctrl(0.0, Q, V, reference)
+        assert info.value.argument == "reference" and "ReferencePoint" in info.value.expected
+
+
+def test_a_non_finite_torque_names_the_inputs(robot):
+    """The pure terminal law (ε = 0) at q̃_i = 0 with q̃̇_i ≠ 0: compute gives inf silently."""
+    ctrl = build("TSM", robot, epsilon=0.0)
+    ref = ReferencePoint(q=Q, v=np.zeros(4), a=np.zeros(4))
+    assert not np.all(np.isfinite(ctrl.compute(0.0, Q, V, ref)))
+    with pytest.raises(NonFiniteResultError) as info:
+        ctrl(0.0, Q, V, ref)
+    assert info.value.argument == "t, q, v, reference" and "TerminalSlidingController.compute" in str(info.value)
+
+
+def test_a_controller_without_its_robot_is_named():
+    class Bare(CheckedCall):
+        def compute(self, t, q, v, reference):
+            return q
+
+    with pytest.raises(InvalidInputError, match=r"^controller\.robot: expected a scara_pin Robot"):
+        Bare()(0.0, Q, V, REF)
+
+
+class _UserPD:
+    """A user's law: no base class, no __call__."""
+
+    def __init__(self, robot, *, gain=10.0, shape=None):
+        self.robot, self.name, self.gain, self.shape = robot, "User-PD", gain, shape  # gain nan: a NaN torque
+        self.sliding_variable = None
+
+    def reset(self):
+        pass
+
+    def compute(self, t, q, v, reference):
+        tau = self.gain * (reference.q - q)
+        return tau if self.shape is None else np.zeros(self.shape)
+
+
+class _OwnCall(_UserPD):
+    def __call__(self, *args):
+        return "its own"
+
+
+def test_a_registered_law_gets_the_same_checked_call(robot):
+    law = registry.Law(family="User-PD", controller_type=_UserPD)
+    registry.register("User-PD", lambda nominal, *, dt=1e-3, **kw: _UserPD(nominal, **kw), law=law, replace=True)
+    ctrl = build("User-PD", robot)
+    np.testing.assert_array_equal(ctrl(0.0, Q, V, REF), ctrl.compute(0.0, Q, V, REF))
+    with pytest.raises(ShapeError, match=r"^q:"):
+        ctrl(0.0, np.zeros((4, 1)), V, REF)
+    with pytest.raises(NonFiniteResultError):
+        build("User-PD", robot, gain=math.nan)(0.0, Q, V, REF)
+    with pytest.raises(InvalidInputError, match=r"^controller: expected a law whose _UserPD.compute returns"):
+        build("User-PD", robot, shape=(3,))(0.0, Q, V, REF)
+    registry.register(
+        "User-own",
+        lambda nominal, *, dt=1e-3: _OwnCall(nominal),
+        law=registry.Law(family="own", controller_type=_OwnCall),
+    )
+    assert build("User-own", robot)(0.0) == "its own"
+
+
+def test_the_simulator_calls_compute_not_the_checked_call(robot, monkeypatch):
+    def refuse(*args):
+        raise AssertionError("the hot loop called the checked call")
+
+    monkeypatch.setattr(CheckedCall, "__call__", refuse)
+    run = sp.simulate(robot.copy(name="plant"), build("CTC", robot), hold(Q), duration=0.003)
+    assert run.t.size == 4
+    assert checked_compute is not None
+
+
+# ---------------------------------------------------------------------------------------------
+# Masked arrays: refused where an array enters, never read through their mask
+# ---------------------------------------------------------------------------------------------
+
+MASKED = np.ma.masked_array(Q, mask=[0, 0, 1, 0])
+
+
+def test_masked_arrays_are_refused_by_the_shared_helpers(robot):
+    for call, argument in [
+        (lambda: sp.mass_matrix(robot, MASKED), "q"),
+        (lambda: sp.inverse_dynamics(robot, Q, V, MASKED), "a"),
+        (lambda: sp.forward_kinematics(robot, [MASKED]), "q"),
+        (lambda: sp.inverse_kinematics(robot, np.ma.masked_invalid([0.5, 0.2, 0.1, math.nan])), "pose"),
+        (lambda: sp.simulate(robot.copy(), build("CTC", robot), hold(Q), duration=0.002, q0=MASKED), "q0"),
+        (lambda: sp.ComputedTorqueController(robot, kp=np.ma.masked_array([1.0] * 4, mask=[1, 0, 0, 0])), "kp"),
+        (lambda: sp.JointSine(centre=MASKED, amplitude=Q), "centre"),
+    ]:
+        with pytest.raises(InvalidInputError, match="masked") as info:
+            call()
+        assert info.value.argument == argument, str(info.value)
+        assert "--" in str(info.value) or "masked" in str(info.value)
+
+
+def test_a_masked_array_with_nothing_masked_is_its_data(robot):
+    np.testing.assert_array_equal(sp.mass_matrix(robot, np.ma.masked_array(Q)), sp.mass_matrix(robot, Q))
+    np.testing.assert_array_equal(sp.mass_matrix(robot, np.ma.masked_array(Q, mask=False)), sp.mass_matrix(robot, Q))
+
+
+def test_a_masked_entry_deep_in_a_nested_list_is_found_without_recursion(robot):
+    deep: list = [np.ma.masked]
+    for _ in range(10_000):
+        deep = [deep]
+    with pytest.raises(InvalidInputError, match="masked"):
+        sp.mass_matrix(robot, deep)
+
+
+# ---------------------------------------------------------------------------------------------
+# Robot itself, built by hand
+# ---------------------------------------------------------------------------------------------
+
+
+def test_a_robot_built_by_hand_is_checked(robot):
+    good = {
+        "name": "x",
+        "model": robot.model,
+        "tool_frame": robot.tool_frame,
+        "tool_frame_id": robot.tool_frame_id,
+        "source": "here",
+    }
+    assert sp.Robot(**good).nv == 4
+    for key, bad in [
+        ("model", "scara"),
+        ("model", None),
+        ("name", 5),
+        ("tool_frame", "nowhere"),
+        ("tool_frame", 5),
+        ("tool_frame_id", 0),
+        ("source", None),
+        ("package_dirs", "/opt"),
+        ("parameters_fn", 5),
+    ]:
+        with pytest.raises(InvalidInputError) as info:
+            sp.Robot(**{**good, key: bad})
+        assert info.value.argument == key
+    assert isinstance(pin.Model(), pin.Model)
