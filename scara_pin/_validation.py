@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -150,6 +151,59 @@ def real_in(name: str, value: object, lo: float, hi: float, detail: str = "") ->
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not lo <= value <= hi:
         raise InvalidInputError(name, value, f"a number in [{lo:g}, {hi:g}]", detail)
     return float(value)
+
+
+def boolean(name: str, value: object) -> bool:
+    """``value`` if it is a bool (or numpy's), else :class:`InvalidInputError` naming ``name``.
+
+    A flag is not truthiness: ``mimic="yes"``, ``check="no"`` or ``friction=1`` are refused, not
+    read as True (Pinocchio raised its C++ signature error on the first).
+    """
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    raise InvalidInputError(name, value, "True or False")
+
+
+def real_mapping(
+    name: str,
+    value: object,
+    *,
+    known: Sequence[str] | None = None,
+    required: Sequence[str] = (),
+    finite: bool = True,
+) -> dict[str, float]:
+    """A new dict name → float from a mapping of real numbers, else InvalidInputError.
+
+    The check of a mapping argument (base parameters, fractions, an estimate): a mapping (not a
+    list, None or a string), string keys, each value one real number (:func:`real_scalar`,
+    finite unless ``finite=False``), no key outside ``known``, every key of ``required``. The
+    errors name ``name`` or ``name['key']``.
+
+    Args:
+        name: the argument's name, for the message.
+        value: the candidate.
+        known: the keys allowed (None: any string).
+        required: the keys that must be present.
+        finite: refuse NaN and ±inf values.
+
+    Returns:
+        The values as floats, in ``value``'s order.
+    """
+    if not isinstance(value, Mapping):
+        raise InvalidInputError(name, value, "a mapping name → real number")
+    out = {}
+    for key, x in value.items():
+        if not isinstance(key, str) or (known is not None and key not in known):
+            expected = "string keys" if known is None else f"keys among {list(known)}"
+            raise InvalidInputError(name, key, expected, f"the key {key!r}")
+        number = real_scalar(f"{name}[{key!r}]", x, "a real number")
+        if finite and not math.isfinite(number):
+            raise NonFiniteError(f"{name}[{key!r}]", x, "a finite number")
+        out[key] = number
+    missing = [k for k in required if k not in out]
+    if missing:
+        raise InvalidInputError(name, sorted(out), f"every one of {list(required)}", f"missing {missing}")
+    return out
 
 
 def _fmt(shape: tuple[int | None, ...]) -> str:

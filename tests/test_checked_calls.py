@@ -9,6 +9,7 @@ helpers of scara_pin._validation.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -216,3 +217,130 @@ def test_a_robot_built_by_hand_is_checked(robot):
             sp.Robot(**{**good, key: bad})
         assert info.value.argument == key
     assert isinstance(pin.Model(), pin.Model)
+
+
+# ---------------------------------------------------------------------------------------------
+# Wrong types where the issue found them: each named
+# ---------------------------------------------------------------------------------------------
+
+URDF = Path(__file__).resolve().parents[1] / "urdf" / "scara.urdf"
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [
+        ("tool_frame", 5),
+        ("tool_frame", b"tool"),
+        ("package_dirs", 5),
+        ("package_dirs", ["/opt", 5]),
+        ("package_dirs", None),
+        ("mimic", "yes"),
+        ("mimic", 1),
+        ("floating_base", "no"),
+        ("check", None),
+        ("name", 5),
+        ("name", ["scara"]),
+        ("parameters_fn", "scara_base_parameters"),
+    ],
+)
+def test_load_urdf_options_of_the_wrong_type_are_named(option, value):
+    """tool_frame=5, package_dirs=5 and mimic="yes" raised C++ signature errors; name=5 loaded."""
+    with pytest.raises(InvalidInputError) as info:
+        sp.load_urdf(URDF, **{option: value})
+    assert info.value.argument == option
+
+
+def test_load_urdf_takes_one_directory_as_one_directory():
+    """package_dirs="/opt" was split into the directories "/", "o", "p", "t"."""
+    assert sp.load_urdf(URDF, package_dirs="/opt").package_dirs == ("/opt",)
+    assert sp.load_urdf(URDF, package_dirs=Path("/opt")).package_dirs == ("/opt",)
+    assert sp.load_urdf(URDF, package_dirs=["/opt", Path("/usr")]).package_dirs == ("/opt", "/usr")
+
+
+def test_a_long_path_is_named_with_a_short_message():
+    with pytest.raises(InvalidInputError) as info:
+        sp.load_urdf("/" + "a" * 4097)
+    assert info.value.argument == "path" and len(str(info.value)) < 600
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"mass": "1"}, "mass"),
+        ({"mass": None}, "mass"),
+        ({"mass": True}, "mass"),
+        ({"mass": 1.0, "radius": "0.1"}, "radius"),
+        ({"mass": 1.0, "offset": 5}, "offset"),
+        ({"mass": 1.0, "offset": "abc"}, "offset"),
+        ({"mass": 1.0, "offset": (0.0, 0.0)}, "offset"),
+        ({"mass": 1.0, "offset": (0.0, math.nan, 0.0)}, "offset"),
+    ],
+)
+def test_payload_of_the_wrong_type_is_named(kwargs, argument):
+    with pytest.raises(InvalidInputError) as info:
+        sp.Payload(**kwargs)
+    assert info.value.argument == argument
+
+
+def test_payload_keeps_floats():
+    p = sp.Payload(mass=np.float32(2), offset=np.array([0.0, 0.0, 0.1]), radius=0)
+    assert (p.mass, p.offset, p.radius) == (2.0, (0.0, 0.0, 0.1), 0.0)
+    assert all(type(x) is float for x in (p.mass, p.radius, *p.offset))
+
+
+@pytest.mark.parametrize("fractions", [[1, 2], None, "ZZ1R", 0.1, {"ZZ1R"}])
+def test_perturbed_plant_needs_a_mapping(robot, fractions):
+    with pytest.raises(InvalidInputError) as info:
+        sp.perturbed_plant(robot, fractions)
+    assert info.value.argument == "fractions"
+
+
+@pytest.mark.parametrize(
+    ("base", "argument"),
+    [([1.0], "base"), ({"ZZ1R": "x"}, "base['ZZ1R']"), ({"ZZ1R": None}, "base['ZZ1R']"), ({1: 1.0}, "base")],
+)
+def test_scara_plant_base_is_a_mapping_of_reals(robot, base, argument):
+    with pytest.raises(InvalidInputError) as info:
+        sp.scara_plant(robot, base)
+    assert info.value.argument == argument
+
+
+def test_identification_of_no_samples_is_named():
+    from scara_pin.study.identification import identify_samples
+
+    empty = np.zeros((0, 4))
+    with pytest.raises(InvalidInputError, match=r"^q: expected at least one sample"):
+        identify_samples(empty, empty, empty, empty)
+    for flag in ("friction", "sign_law"):
+        with pytest.raises(InvalidInputError) as info:
+            identify_samples(np.zeros((3, 4)), np.zeros((3, 4)), np.zeros((3, 4)), np.zeros((3, 4)), **{flag: "yes"})
+        assert info.value.argument == flag
+
+
+def test_physical_consistency_of_a_bad_estimate_is_named(robot):
+    from scara_pin.study.identification import physical_consistency, relative_errors
+
+    good = dict(robot.parameters)
+    assert physical_consistency(good) == []
+    for estimate, argument in [
+        ({**good, "Ia2": math.nan}, "estimate['Ia2']"),
+        ({**good, "M4": math.inf}, "estimate['M4']"),
+        ({**good, "Ia3": "0"}, "estimate['Ia3']"),
+        ({"M4": 1.0}, "estimate"),
+        ([1, 2], "estimate"),
+        (None, "estimate"),
+        ({**good, "nonsense": 1.0}, "estimate"),
+    ]:
+        with pytest.raises(InvalidInputError) as info:
+            physical_consistency(estimate)
+        assert info.value.argument == argument, str(info.value)
+    for tolerance in (-1e-4, math.nan, math.inf, "1e-4", None):
+        with pytest.raises(InvalidInputError) as info:
+            physical_consistency(good, tolerance=tolerance)
+        assert info.value.argument == "tolerance"
+    with pytest.raises(InvalidInputError, match=r"^truth: expected every one of"):
+        relative_errors(good, {})
+    for floor in (0.0, -1.0, math.nan):
+        with pytest.raises(InvalidInputError) as info:
+            relative_errors(good, good, floor=floor)
+        assert info.value.argument == "floor"

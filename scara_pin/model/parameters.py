@@ -65,6 +65,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validation import as_vector, real_scalar
 from ..exceptions import InvalidInputError, PhysicalConsistencyError
 
 #: Arm length d2 (Khalil–Dombre): joint 1 to joint 2 along x1 [m].
@@ -396,12 +397,19 @@ class Payload:
     radius: float = 0.02
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.mass) and self.mass > 0):
+        mass = real_scalar("mass", self.mass, "a payload mass > 0 kg")
+        if not (math.isfinite(mass) and mass > 0):
             raise InvalidInputError("mass", self.mass, "a payload mass > 0 kg")
-        if not (math.isfinite(self.radius) and self.radius >= 0):
+        radius = real_scalar("radius", self.radius, "a radius ≥ 0 m")
+        if not (math.isfinite(radius) and radius >= 0):
             raise InvalidInputError("radius", self.radius, "a radius ≥ 0 m")
-        if len(self.offset) != 3 or not all(math.isfinite(x) for x in self.offset):
-            raise InvalidInputError("offset", self.offset, "three finite coordinates [m]")
+        try:
+            offset = as_vector("offset", self.offset, 3)
+        except InvalidInputError as exc:  # its kind (shape, finiteness) kept, in the payload's words
+            raise type(exc)("offset", self.offset, "three finite coordinates [m]", exc.detail) from None
+        object.__setattr__(self, "mass", mass)
+        object.__setattr__(self, "radius", radius)
+        object.__setattr__(self, "offset", tuple(offset.tolist()))
 
 
 def perturb(base: Mapping[str, float], fractions: Mapping[str, float]) -> dict[str, float]:
@@ -416,6 +424,8 @@ def perturb(base: Mapping[str, float], fractions: Mapping[str, float]) -> dict[s
     Raises:
         InvalidInputError: a name not in ``base``, or a fraction not real or out of range.
     """
+    if not isinstance(fractions, Mapping):
+        raise InvalidInputError("fractions", fractions, "a mapping base-parameter name → fraction, e.g. {'ZZ1R': 0.35}")
     out = dict(base)
     for key, frac in fractions.items():
         if key not in out:

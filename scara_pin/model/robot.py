@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._optional import require
-from .._validation import as_vector
+from .._validation import as_vector, boolean
 from ..exceptions import InvalidInputError, URDFError, URDFLimitError, URDFMasslessBodyError
 from .urdf_check import MAX_DOF, _dof_reason, checked_xml
 
@@ -221,7 +221,8 @@ def load_urdf(
         path: the URDF file.
         tool_frame: the frame used as the tool; default the last frame of the model (the
             deepest link of the last chain).
-        package_dirs: where ``package://`` meshes are looked up (only for visualisation).
+        package_dirs: where ``package://`` meshes are looked up (only for visualisation): a
+            directory or a sequence of directories.
         floating_base: add a free-flyer root joint (then nq = nv + 1).
         armature: rotor inertias, shape (nv,) [kg·m² for revolute, kg for prismatic joints];
             URDF has no tag for them, so they are set on ``model.armature``. Default zeros.
@@ -241,14 +242,42 @@ def load_urdf(
             URDFInertialError (also a PhysicalConsistencyError) when a link's inertial is
             physically impossible, URDFMasslessBodyError when a moving body has no mass.
         InvalidInputError: ``path`` not a path or no file, unknown tool frame, wrong armature
-            shape.
+            shape; an option of the wrong type (:func:`robot_options`; ``check``,
+            ``floating_base`` and ``mimic`` not bools), each named.
     """
     if not isinstance(path, str | os.PathLike):
         raise InvalidInputError("path", path, "a path (str or os.PathLike) to a URDF file")
+    package_dirs = robot_options(tool_frame, package_dirs, name, parameters_fn)
     model = build_model(path, check=check, floating_base=floating_base, mimic=mimic)
     source = os.fspath(path)
     _check_body_masses(model, source)
     return finish_robot(model, source, tool_frame, package_dirs, armature, name, parameters_fn)
+
+
+def robot_options(tool_frame: object, package_dirs: object, name: object, parameters_fn: object) -> tuple[str, ...]:
+    """The options of a Robot checked before anything is built; the package directories as strings.
+
+    A single path for ``package_dirs`` is one directory (``"/opt"`` was split into the
+    directories ``"/"``, ``"o"``, ``"p"``, ``"t"``); ``tool_frame=5`` and ``package_dirs=5``
+    reached Pinocchio's C++ signature errors, ``name=5`` was accepted.
+
+    Raises:
+        InvalidInputError: ``tool_frame`` or ``name`` not None or a string; ``package_dirs`` not
+            a path or a sequence of paths (str or os.PathLike); ``parameters_fn`` not None or
+            callable.
+    """
+    for key, value in (("tool_frame", tool_frame), ("name", name)):
+        if value is not None and not isinstance(value, str):
+            raise InvalidInputError(key, value, "None or a string")
+    if isinstance(package_dirs, str | os.PathLike):
+        package_dirs = (package_dirs,)
+    if not (isinstance(package_dirs, Sequence) and all(isinstance(d, str | os.PathLike) for d in package_dirs)):
+        raise InvalidInputError(
+            "package_dirs", package_dirs, "a directory or a sequence of directories (str or os.PathLike)"
+        )
+    if parameters_fn is not None and not callable(parameters_fn):
+        raise InvalidInputError("parameters_fn", parameters_fn, "None or a callable robot → parameters")
+    return tuple(os.fspath(d) for d in package_dirs)
 
 
 def build_model(
@@ -282,6 +311,11 @@ def build_model(
         URDFError, InvalidInputError: as :func:`~scara_pin.model.urdf_check.check_urdf`, or
             Pinocchio refuses the checked document (the message gives its reason).
     """
+    check, floating_base, mimic = (
+        boolean("check", check),
+        boolean("floating_base", floating_base),
+        boolean("mimic", mimic),
+    )
     text = checked_xml(path, xml=xml, mimic=mimic, full=check, floating_base=floating_base)
     source = "<string>" if path is None else os.fspath(path)
     args = (text, pin.JointModelFreeFlyer()) if floating_base else (text,)
@@ -389,7 +423,7 @@ def finish_robot(
         tool_frame=tool_frame,
         tool_frame_id=model.getFrameId(tool_frame),
         source=source,
-        package_dirs=tuple(str(p) for p in package_dirs),
+        package_dirs=robot_options(tool_frame, package_dirs, name, parameters_fn),
         parameters_fn=parameters_fn,
     )
 
@@ -414,7 +448,7 @@ def load_example_robot(name: str, *, tool_frame: str | None = None) -> Robot:
     """
     ROBOTS = require("example_robot_data.robots_loader", "examples", purpose="load_example_robot").ROBOTS
 
-    if name not in ROBOTS:
+    if not isinstance(name, str) or name not in ROBOTS:
         raise InvalidInputError("name", name, f"a robot of example-robot-data, one of {sorted(ROBOTS)}")
     loader = ROBOTS[name]()
     return load_urdf(

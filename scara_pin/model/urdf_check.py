@@ -370,7 +370,8 @@ def _raw_bytes(path: object, xml: object) -> tuple[str, bytes]:
                 with open(source, "rb") as handle:
                     raw = handle.read(MAX_FILE_BYTES + 1)  # a file growing meanwhile is still bounded
     except (OSError, ValueError) as exc:  # a name too long, a NUL in it, no permission
-        raise InvalidInputError("path", source, "a readable URDF file", f"{type(exc).__name__}: {exc}") from None
+        why = getattr(exc, "strerror", None) or str(exc)  # not str(OSError): it repeats the name in full
+        raise InvalidInputError("path", source, "a readable URDF file", f"{type(exc).__name__}: {why}") from None
     if not is_file:
         raise InvalidInputError("path", source, "an existing URDF file")
     if size > MAX_FILE_BYTES:

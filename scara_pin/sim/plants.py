@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from .._validation import real_scalar
+from .._validation import real_mapping, real_scalar
 from ..exceptions import InvalidInputError, PhysicalConsistencyError
 from ..model.parameters import NOMINAL_BASE, TABLE1, Payload, fit_free_choices, perturb, scara_link_inertias
 from ..model.robot import Robot, as_robot
@@ -52,7 +52,8 @@ def scara_plant(
     """
     as_robot("nominal", nominal)
     scara_geometry(nominal)
-    values = {**NOMINAL_BASE, **(base or {})}
+    given = {} if base is None else real_mapping("base", base, known=tuple(NOMINAL_BASE))
+    values = {**NOMINAL_BASE, **given}
     links, armature = scara_link_inertias(values, fit_free_choices(values))
     plant = dataclasses.replace(nominal.copy(name=name), parameters_fn=scara_base_parameters)
     model = plant.model

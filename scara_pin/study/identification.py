@@ -29,7 +29,7 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, real_array, real_scalar
+from .._validation import as_array, boolean, positive_scalar, real_array, real_mapping, real_scalar
 from ..exceptions import InvalidInputError, PhysicalConsistencyError
 from ..model import scara_regressor as sr
 from ..model.parameters import fit_free_choices, scara_link_inertias
@@ -79,10 +79,14 @@ def identify_samples(
         θ̂ by name: :data:`~scara_pin.model.scara_regressor.COLUMNS` (then the friction names).
 
     Raises:
-        InvalidInputError: mismatched shapes, non-finite samples, or a rank-deficient stack.
+        InvalidInputError: mismatched shapes, no sample, non-finite samples, a flag that is not a
+            bool, or a rank-deficient stack.
     """
+    friction, sign_law = boolean("friction", friction), boolean("sign_law", sign_law)
     q = as_array("q", q, (None, 4))
     n = q.shape[0]
+    if n == 0:
+        raise InvalidInputError("q", q, "at least one sample, shape (N, 4) with N ≥ 1", "an empty sample set")
     v, a, tau = as_array("v", v, (n, 4)), as_array("a", a, (n, 4)), as_array("tau", tau, (n, 4))
     expected = "finite speeds ≥ 0 [rad/s | m/s], scalar or (4,)"
     speed = real_array("min_speed", min_speed, expected)
@@ -110,8 +114,16 @@ def physical_consistency(estimate: Mapping[str, float], *, tolerance: float = 1e
     Args:
         estimate: base parameters by name (:data:`~scara_pin.model.scara_regressor.COLUMNS`,
             optionally the friction names).
-        tolerance: how far below 0 an estimate of a parameter whose true value may be 0 may lie.
+        tolerance: how far below 0 an estimate of a parameter whose true value may be 0 may lie,
+            a finite number ≥ 0.
+
+    Raises:
+        InvalidInputError: ``estimate`` not a mapping of finite real numbers with every name of
+            :data:`~scara_pin.model.scara_regressor.COLUMNS` (a missing one is named), a name
+            that is not a base or friction parameter; a negative or non-finite ``tolerance``.
     """
+    estimate = real_mapping("estimate", estimate, known=sr.COLUMNS + sr.FRICTION_COLUMNS, required=sr.COLUMNS)
+    tolerance = positive_scalar("tolerance", tolerance, allow_zero=True)
     problems = []
     if not estimate.get("M4", 0.0) > 0:
         problems.append(f"M4 = {estimate.get('M4')} kg is not positive")
@@ -164,6 +176,7 @@ def identify_scara(
     if isinstance(seed, bool | np.bool_) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise InvalidInputError("seed", seed, "a generator seed, an integer ≥ 0")
     start = real_scalar("start", start, "a finite time [s]")
+    friction = boolean("friction", friction)
     q, v, a, tau = midpoint_samples(result)
     last = float(result.t[-2])  # the start of the run's last interval
     if not (math.isfinite(start) and start <= last + 1e-12):
@@ -182,5 +195,13 @@ def identify_scara(
 
 
 def relative_errors(estimate: Mapping[str, float], truth: Mapping[str, float], floor: float = 1e-3) -> dict[str, float]:
-    """|estimate − truth| / max(|truth|, floor) per name (``floor`` for parameters near 0)."""
+    """|estimate − truth| / max(|truth|, floor) per name (``floor`` for parameters near 0).
+
+    Raises:
+        InvalidInputError: mappings that are not of finite real numbers, a name of ``estimate``
+            missing from ``truth``, a ``floor`` that is not finite and > 0.
+    """
+    estimate = real_mapping("estimate", estimate)
+    truth = real_mapping("truth", truth, required=tuple(estimate))
+    floor = positive_scalar("floor", floor)
     return {k: abs(estimate[k] - truth[k]) / max(abs(truth[k]), floor) for k in estimate}
