@@ -12,15 +12,12 @@ not this test run's.
 
 from __future__ import annotations
 
-import json
 import re
-import subprocess
-import sys
-import textwrap
 import threading
 
 import pinocchio as pin
 import pytest
+from fuzzing import run_in_child
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -70,42 +67,6 @@ def hidden_cycle():
         '<link name="l0"/>', link("l1"), link("l2"), joint("z", "l0", "l1"), joint("b", "l1", "l2"),
         joint("a", "l2", "l1", ns=HIDDEN),
     )  # fmt: skip
-
-
-def run_in_child(cases, *, stop_on_crash=False):
-    """Load crafted files in one ``python -I`` child; (exit status, [outcome of each case]).
-
-    Each case is (path, call, thread stack [kB] or None): ``call`` is evaluated with ``path``
-    and ``sp`` bound, in a thread with that stack if one is given. An outcome is ``{"ok": nv}``
-    or ``{"error": class name, "message": ...}`` for a ScaraPinError; a crash leaves the
-    outcomes printed before it, and a negative status.
-    """
-    code = textwrap.dedent(
-        f"""
-        import json, resource, sys, threading
-        resource.setrlimit(resource.RLIMIT_CORE, (0, 0))  # a crash leaves no core file
-        import scara_pin as sp
-        for path, call, stack_kb in {[(str(p), c, k) for p, c, k in cases]!r}:
-            out = {{}}
-            def run():
-                try:
-                    value = eval(call, {{"sp": sp, "path": path}})
-                    out["ok"] = getattr(value, "nv", None)
-                except sp.ScaraPinError as exc:
-                    out["error"] = type(exc).__name__
-                    out["message"] = str(exc)
-            if stack_kb is None:
-                run()
-            else:
-                threading.stack_size(stack_kb * 1024)
-                t = threading.Thread(target=run)
-                t.start()
-                t.join()
-            print(json.dumps(out), flush=True)
-        """
-    )
-    proc = subprocess.run([sys.executable, "-I", "-c", code], capture_output=True, text=True, timeout=120)
-    return proc.returncode, [json.loads(line) for line in proc.stdout.splitlines()]
 
 
 HIDDEN_MIMIC = robot(

@@ -1,0 +1,1 @@
+<p:robot xmlns:p="urn:p" name="r"><link name="l0"/></p:robot>
