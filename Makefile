@@ -9,7 +9,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= results
 
-.PHONY: test reproduce lint urdf clean bench
+.PHONY: test reproduce lint urdf clean bench fuzz
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -20,6 +20,14 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	bash tools/ensure_browser.sh
 	$(PY) -m pytest
+
+# The hostile-input harness at length (issue 25, item 7): the fuzz tests with
+# SCARA_PIN_FUZZ_EXAMPLES examples for the standard one (200 in `make test`; tests/fuzzing.py
+# scales the others), derandomised, under two minutes on a shared 2-core machine.
+FUZZ_EXAMPLES ?= 600
+FUZZ_TESTS := tests/test_fuzz_api.py tests/test_cli_fuzz.py tests/test_urdf_fuzz.py tests/test_corpus.py
+fuzz: $(STAMP)
+	SCARA_PIN_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest -q $(FUZZ_TESTS)
 
 reproduce: $(STAMP)
 	$(VENV)/bin/scara-pin reproduce --out $(OUT)

@@ -344,3 +344,48 @@ def test_physical_consistency_of_a_bad_estimate_is_named(robot):
         with pytest.raises(InvalidInputError) as info:
             relative_errors(good, good, floor=floor)
         assert info.value.argument == "floor"
+
+
+# ---------------------------------------------------------------------------------------------
+# What the fuzz of every public callable found (tests/test_fuzz_api.py)
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("theta0", [np.full(4, 1e300), np.array([1e300, 1.0], dtype=object), [1e155]])
+def test_scaled_gamma_of_a_huge_theta0_is_named(theta0):
+    """Γ_ii = γ θ0_i² overflowed with numpy's RuntimeWarning (an error in this suite)."""
+    from scara_pin.control import scaled_gamma
+    from scara_pin.exceptions import GainError
+
+    with pytest.raises(GainError, match=r"^theta0: expected base parameters whose squares"):
+        scaled_gamma(theta0)
+
+
+@pytest.mark.parametrize(
+    ("args", "argument"), [((None, 1.0, 4), "name"), (("k", 1.0, None), "size"), (("k", 1.0, 0), "size")]
+)
+def test_diagonal_gain_of_a_bad_name_or_size_is_named(args, argument):
+    """diagonal_gain("k", 0, None) reached numpy's "Use () not None as shape arguments"."""
+    from scara_pin.control import diagonal_gain
+
+    with pytest.raises(InvalidInputError) as info:
+        diagonal_gain(*args)
+    assert info.value.argument == argument
+
+
+def test_base_regressor_function_of_a_wrong_base_is_named(robot):
+    """base=robot reached "'mappingproxy' object is not callable"."""
+    from scara_pin.model import base_regressor_function
+
+    for base in (robot, "base", 5):
+        with pytest.raises(InvalidInputError, match=r"^base: expected None or a BaseParameters"):
+            base_regressor_function(robot, base)
+
+
+@pytest.mark.parametrize("t", [[1e300, 1e300], [0.0, 0.0]])
+def test_joint_sine_of_overflowing_values_is_named(t):
+    """ω t and amplitude·ω² overflowed with numpy's RuntimeWarning (the fuzz at 1,000 examples)."""
+    huge = np.full(4, 1e300)
+    sine = sp.JointSine(centre=huge, amplitude=huge, angular_velocity=1e300)
+    with pytest.raises(NonFiniteResultError, match="JointSine"):
+        sine(t)

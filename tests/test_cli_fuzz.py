@@ -21,6 +21,7 @@ import contextlib
 import io
 
 import pytest
+from fuzzing import examples
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from numerics import readme_blocks
@@ -158,8 +159,9 @@ def _check(args: list[str]) -> None:
 @pytest.mark.slow
 def test_random_arguments_exit_0_1_or_2_with_one_line_errors(sandbox):
     @settings(
-        max_examples=150,
+        max_examples=examples(150),  # more under `make fuzz` (tests/fuzzing.py)
         deadline=None,
+        derandomize=True,
         database=None,
         suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
     )

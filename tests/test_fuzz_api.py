@@ -8,10 +8,16 @@ raises a :class:`~scara_pin.exceptions.ScaraPinError`: never another exception, 
 never a crash. Warnings are errors in this suite, so a numpy warning (a ComplexWarning, an
 overflow) fails too.
 
+Issue 25, item 7 extends it to every public entry point: the controllers' checked call for
+every law of the catalogue, ``build``, ``load_urdf``'s options, ``SimulationResult.load`` of
+random and corrupted bytes, and every callable in the ``__all__`` of scara_pin, scara_pin.model,
+scara_pin.control and scara_pin.sim called with hostile arguments (the last section).
+
 Bounded and deterministic: every test runs a fixed number of examples with
 ``derandomize=True`` (the examples are derived from the test's name, the same on every machine
 and every run), ``deadline=None`` (a slow example on a loaded machine is not a failure), and no
-example database (nothing written to disk). Together well under a minute in ``make test``.
+example database (nothing written to disk). Together well under a minute in ``make test``;
+``make fuzz`` raises the counts (tests/fuzzing.py).
 
 The issue's listed failures each have an example-based test in the module of their subject
 (tests/test_simulation.py, test_controllers.py, test_disturbances.py, test_trajectories.py,
@@ -20,12 +26,14 @@ test_identification.py, test_joint_limits.py); the few without one are at the en
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, event, given, settings
+from fuzzing import STANDARD, fuzz_settings
+from hypothesis import event, given
 from hypothesis import strategies as st
 from hypothesis.control import currently_in_test_context
 from hypothesis.extra import numpy as hnp
@@ -42,14 +50,8 @@ from scara_pin.sim.limits import JointLimits
 from scara_pin.sim.plants import random_plants
 from scara_pin.study.identification import identify_scara
 
-FUZZ = settings(
-    max_examples=200,
-    deadline=None,
-    derandomize=True,
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
-FEW = settings(FUZZ, max_examples=60)  # the slower calls (a path check, a plant, a fit)
+FUZZ = fuzz_settings(STANDARD)  # SCARA_PIN_FUZZ_EXAMPLES under `make fuzz` (tests/fuzzing.py)
+FEW = fuzz_settings(60)  # the slower calls (a path check, a plant, a fit)
 
 Q_MID = np.array([0.2, 1.5, 1.5, 0.0])
 
@@ -298,7 +300,16 @@ def test_controller_laws_are_finite_within_their_contract(robot, k, lam, p, r, r
 @FUZZ
 @given(x=array_like((3,)), p=scalar_like(), epsilon=scalar_like())
 def test_powers(x, p, epsilon):
-    finite_or_named(terminal_power, x, p, epsilon)
+    """φ' = p|x|^(p−1) is documented infinite at x = 0 for the pure power (ε = 0, p < 1): there
+    it must be +inf exactly, and φ finite; elsewhere everything is finite or a named error."""
+    try:
+        phi, slope = terminal_power(x, p, epsilon)
+    except ScaraPinError:
+        phi = None
+    if phi is not None:
+        assert_finite(phi)
+        pure = np.asarray(x, dtype=float) == 0 if float(epsilon) == 0 and float(p) < 1 else np.zeros(phi.shape, bool)
+        assert np.all(slope[pure] == math.inf) and np.all(np.isfinite(slope[~pure])), (x, p, epsilon, slope)
     finite_or_named(odd_power, x, p)
 
 
@@ -637,3 +648,164 @@ def test_simulate_tsm_with_any_accepted_gains(robot, k, lam, rho, epsilon, q0):
     )
     if ctrl is not None:
         finite_or_named(sp.simulate, robot.copy(name="plant"), ctrl, hold(Q_MID), duration=0.004, q0=q0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Issue 25, item 7: every public entry point
+# ---------------------------------------------------------------------------------------------
+
+from scara_pin.control import catalogue  # noqa: E402
+from scara_pin.control import registry as _registry  # noqa: E402
+
+LAWS = [n for n in catalogue() if n in ("ATSM", "CTC", "GFTSM", "ITSM", "ITSM-tuned", "TSM", "TSM-printed")]
+
+
+@pytest.fixture(scope="module")
+def controllers(robot):
+    return {name: _registry.build(name, robot) for name in LAWS}
+
+
+def reference_like() -> st.SearchStrategy:
+    """Anything a user might pass for the reference point of the checked call."""
+    ref = st.builds(lambda q, v, a: ReferencePoint(q=q, v=v, a=a), array_like((4,)), array_like((4,)), array_like((4,)))
+    triple = st.tuples(array_like((4,)), array_like((4,)), array_like((4,)))
+    return st.one_of(ref, triple, ODD, st.just(hold(Q_MID)), array_like((3, 4)))
+
+
+@FUZZ
+@given(name=st.sampled_from(LAWS), t=scalar_like(), q=array_like((4,)), v=array_like((4,)), reference=reference_like())
+def test_the_checked_call_of_every_law(controllers, name, t, q, v, reference):
+    tau = finite_or_named(controllers[name], t, q, v, reference)
+    if tau is not None:
+        assert tau.shape == (4,) and tau.dtype == np.float64
+
+
+@FEW
+@given(
+    name=st.one_of(st.sampled_from(LAWS), st.text(max_size=8), ODD),
+    nominal=st.one_of(st.just("robot"), ODD, st.just(sp.control.PAPER_CIRCLE)),
+    dt=scalar_like(),
+    overrides=st.dictionaries(
+        st.sampled_from(["kp", "kv", "ki", "k", "lam", "p", "r", "rho", "epsilon", "alpha", "gamma", "nope"]),
+        st.one_of(gain_like(4), scalar_like()),
+        max_size=2,
+    ),
+)
+def test_build(robot, name, nominal, dt, overrides):
+    ctrl = finite_or_named(_registry.build, name, robot if nominal == "robot" else nominal, dt, **overrides)
+    if ctrl is not None:
+        assert ctrl.name == _registry.resolve(name)
+
+
+URDF_PATH = sp.load_scara().source
+
+
+@FEW
+@given(
+    path=st.one_of(
+        st.just(URDF_PATH),
+        ODD,
+        st.sampled_from(["", ".", "/", "/dev/null", "/proc/self/status", "a\x00b", "x" * 5000, "/" + "a" * 4097]),
+    ),
+    options=st.fixed_dictionaries(
+        {},
+        optional={
+            "tool_frame": st.one_of(st.just("tool"), st.text(max_size=4), ODD),
+            "package_dirs": st.one_of(st.just("/opt"), st.lists(st.text(max_size=3), max_size=2), ODD),
+            "floating_base": st.one_of(st.booleans(), ODD),
+            "armature": array_like((4,)),
+            "name": st.one_of(st.text(max_size=4), ODD),
+            "check": st.one_of(st.booleans(), ODD),
+            "mimic": st.one_of(st.booleans(), ODD),
+            "parameters_fn": st.one_of(st.just(sp.scara_base_parameters), ODD),
+        },
+    ),
+)
+def test_load_urdf(path, options):
+    robot = finite_or_named(sp.load_urdf, path, **options)
+    if robot is not None:
+        assert isinstance(robot, sp.Robot) and all(
+            isinstance(d, str) and len(d) != 1 or d == "/" for d in robot.package_dirs
+        )
+
+
+@pytest.fixture(scope="module")
+def saved(robot, tmp_path_factory):
+    run = sp.simulate(robot.copy(name="plant"), sp.ComputedTorqueController(robot), hold(Q_MID), duration=0.003)
+    path = tmp_path_factory.mktemp("saved") / "run.npz"
+    run.save(path)
+    return path.read_bytes()
+
+
+@FUZZ
+@given(data=st.data(), how=st.sampled_from(["flip", "cut", "splice", "random"]))
+def test_result_load_of_corrupted_bytes(saved, tmp_path_factory, data, how):
+    """A saved result with bytes flipped, cut or spliced, or random bytes: loads or ResultFileError."""
+    raw = bytearray(saved)
+    if how == "flip":
+        for i in data.draw(st.lists(st.integers(0, len(raw) - 1), min_size=1, max_size=8)):
+            raw[i] ^= data.draw(st.integers(1, 255))
+    elif how == "cut":
+        raw = raw[: data.draw(st.integers(0, len(raw)))]
+    elif how == "splice":
+        at = data.draw(st.integers(0, len(raw)))
+        raw = raw[:at] + data.draw(st.binary(max_size=64)) + raw[at:]
+    else:
+        raw = bytearray(data.draw(st.binary(max_size=512)))
+    path = tmp_path_factory.mktemp("tampered") / "run.npz"
+    path.write_bytes(bytes(raw))
+    finite_or_named(sp.SimulationResult.load, path, max_bytes=data.draw(st.one_of(st.none(), scalar_like())))
+
+
+def _public_callables() -> list[tuple[str, Callable]]:
+    """Every function and class in the __all__ of scara_pin and its model, control, sim packages.
+
+    Left out: ``simulate`` and the controllers' constructors (fuzzed above with their own
+    strategies), ``load_example_robot`` (an optional dependency's files), the exception classes,
+    and the protocol and enum types, which take no arguments a user builds.
+    """
+    import enum
+    from typing import Protocol
+
+    found = {}
+    for module in (sp, sp.model, sp.control, sp.sim):
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if not callable(obj) or name in ("simulate", "load_example_robot"):
+                continue
+            kinds = (enum.Enum, BaseException)  # enums, and the exceptions themselves
+            if isinstance(obj, type) and (issubclass(obj, kinds) or Protocol in getattr(obj, "__mro__", ())):
+                continue
+            found[f"{getattr(obj, '__module__', module.__name__)}.{name}"] = obj
+    return sorted(found.items())
+
+
+PUBLIC_CALLABLES = _public_callables()
+#: What the generic fuzz passes: odd values, arrays of every kind, numbers, the robot itself.
+ANYTHING = st.one_of(
+    ODD, array_like((4,)), array_like((3,)), scalar_like(), st.integers(-5, 5), st.just("robot"), st.just(Q_MID)
+)
+
+
+@FUZZ
+@given(
+    target=st.sampled_from(PUBLIC_CALLABLES),
+    args=st.lists(ANYTHING, max_size=4),
+    kwargs=st.dictionaries(
+        st.sampled_from(["q", "v", "name", "path", "t", "duration", "dt", "seed"]), ANYTHING, max_size=2
+    ),
+)
+def test_every_public_callable_refuses_hostile_arguments_by_name(robot, target, args, kwargs):
+    """Whatever the arguments, a public call returns or raises a ScaraPinError (no TypeError,
+    AttributeError, IndexError or numpy error). A call with the wrong number of arguments is
+    Python's TypeError from the signature itself, before any code runs: those are not drawn."""
+    _, fn = target
+    args = [robot if isinstance(a, str) and a == "robot" else a for a in args]
+    kwargs = {k: robot if isinstance(v, str) and v == "robot" else v for k, v in kwargs.items()}
+    try:
+        inspect.signature(fn).bind(*args, **kwargs)
+    except TypeError:
+        return  # the signature refuses the call: Python's own error, not the function's
+    except ValueError:  # no signature (a builtin): call it anyway
+        pass
+    finite_or_named(fn, *args, **kwargs)

@@ -91,12 +91,17 @@ def scaled_gamma(theta0: ArrayLike, rate: float = DEFAULT_ADAPTATION_RATE) -> np
 
     Raises:
         ~scara_pin.exceptions.GainError: ``theta0`` not finite reals, or ``rate`` not a finite
-            number ≥ 0.
+            number ≥ 0, or γ θ0_i² beyond float64 (θ0 near 1e154).
     """
     theta = real_array("theta0", theta0, "finite base parameters θ0, shape (m,)", error=GainError)
     if theta.ndim != 1 or not np.all(np.isfinite(theta)):
         raise GainError("theta0", theta0, "finite base parameters θ0, shape (m,)")
-    return nonnegative("rate", rate) * theta * theta
+    rate = nonnegative("rate", rate)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is named below, not warned
+        gamma = rate * theta * theta
+    if not np.all(np.isfinite(gamma)):
+        raise GainError("theta0", theta0, f"base parameters whose squares times γ = {rate:g} are finite in float64")
+    return gamma
 
 
 def _box_side(name: str, value: object, default: np.ndarray) -> np.ndarray:

@@ -38,7 +38,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, finite_result, is_vector, real_array, real_scalar
+from .._validation import as_array, as_vector, finite_result, integer_at_least, is_vector, real_array, real_scalar
 from ..exceptions import GainError, InvalidInputError, NonFiniteError
 from ..model.robot import Robot, as_robot
 
@@ -240,7 +240,11 @@ def diagonal_gain(name: str, value: ArrayLike, size: int, *, allow_zero: bool = 
     Raises:
         ~scara_pin.exceptions.GainError: a wrong shape, a non-finite entry, an asymmetric matrix,
             or a gain that is not positive (semi-)definite.
+        ~scara_pin.exceptions.InvalidInputError: ``name`` not a string, ``size`` not an integer ≥ 1.
     """
+    if not isinstance(name, str):
+        raise InvalidInputError("name", name, "the gain's name, a string")
+    size = integer_at_least("size", size, 1)
     expected = f"a scalar, a ({size},) vector or a ({size}, {size}) matrix"
     arr = real_array(name, value, expected, error=GainError)  # a copy: the caller's array stays theirs
     if arr.ndim > 2:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, is_vector, positive_scalar, real_array
+from .._validation import as_array, finite_result, is_vector, positive_scalar, real_array
 from ..exceptions import InvalidInputError
 from ..model.kinematics import Elbow, _elbow_sign, _task_jacobian_derivatives, _task_jacobians
 from ..model.robot import Robot, as_robot
@@ -168,12 +168,22 @@ class JointSine:
         object.__setattr__(self, "angular_velocity", positive_scalar("angular_velocity", self.angular_velocity))
 
     def __call__(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q_d, q̇_d, q̈_d) at t [s]: each (n,) for a scalar t, (N, n) for t of shape (N,)."""
+        """(q_d, q̇_d, q̈_d) at t [s]: each (n,) for a scalar t, (N, n) for t of shape (N,).
+
+        Raises:
+            NonFiniteResultError: finite values whose products overflow float64 (ω t or
+                amplitude·ω² near 1e300), naming ``t`` and the sine's parameters.
+        """
         tt, single = _times(t)
         w = self.angular_velocity
-        arg = w * tt[:, None] + self.phase
-        s, c = np.sin(arg), np.cos(arg)
-        q, v, a = self.centre + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w * w * s
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is named below, not warned
+            arg = w * tt[:, None] + self.phase
+            s, c = np.sin(arg), np.cos(arg)
+            q, v, a = self.centre + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w * w * s
+        names = ("t", "centre", "amplitude", "angular_velocity", "phase")
+        inputs = (tt, self.centre, self.amplitude, np.array([w]), self.phase)
+        for out in (q, v, a):
+            finite_result("JointSine", out, names, *inputs)
         return (q[0], v[0], a[0]) if single else (q, v, a)
 
 

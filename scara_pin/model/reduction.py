@@ -412,8 +412,13 @@ def base_regressor_function(
     Returns:
         (regressor, theta0): ``regressor(q, v, v_ref, a_ref)`` → Y_base, (nv, r), with
         Y_base θ = M q̈r + C q̇r + G; and θ0 = the robot's base parameters, (r,).
+
+    Raises:
+        InvalidInputError: ``robot`` not a Robot, ``base`` not None or a BaseParameters.
     """
     as_robot("robot", robot)
+    if base is not None and not isinstance(base, BaseParameters):
+        raise InvalidInputError("base", base, "None or a BaseParameters (base_parameters(robot))")
     base = base_parameters(robot) if base is None else base
     theta0 = base.parameters(standard_parameters(robot))
 
