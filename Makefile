@@ -9,7 +9,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= results
 
-.PHONY: test test-exhaustive test-all reproduce lint urdf clean bench
+.PHONY: test test-exhaustive test-all fuzz reproduce lint urdf clean bench
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -32,6 +32,14 @@ test-exhaustive: $(STAMP)
 	$(PY) -m pytest -n $(TEST_JOBS) --dist loadgroup -m exhaustive || test $$? -eq 5
 
 test-all: test test-exhaustive
+
+# The hostile-input harness at length (issue 25, item 7): the fuzz tests with
+# SCARA_PIN_FUZZ_EXAMPLES examples for the standard one (200 in `make test`; tests/fuzzing.py
+# scales the others), derandomised, under two minutes on a shared 2-core machine.
+FUZZ_EXAMPLES ?= 600
+FUZZ_TESTS := tests/test_fuzz_api.py tests/test_cli_fuzz.py tests/test_urdf_fuzz.py tests/test_corpus.py
+fuzz: $(STAMP)
+	SCARA_PIN_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest -q -n $(TEST_JOBS) --dist loadgroup $(FUZZ_TESTS)
 
 reproduce: $(STAMP)
 	$(VENV)/bin/scara-pin reproduce --out $(OUT)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -152,6 +153,59 @@ def real_in(name: str, value: object, lo: float, hi: float, detail: str = "") ->
     return float(value)
 
 
+def boolean(name: str, value: object) -> bool:
+    """``value`` if it is a bool (or numpy's), else :class:`InvalidInputError` naming ``name``.
+
+    A flag is not truthiness: ``mimic="yes"``, ``check="no"`` or ``friction=1`` are refused, not
+    read as True (Pinocchio raised its C++ signature error on the first).
+    """
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    raise InvalidInputError(name, value, "True or False")
+
+
+def real_mapping(
+    name: str,
+    value: object,
+    *,
+    known: Sequence[str] | None = None,
+    required: Sequence[str] = (),
+    finite: bool = True,
+) -> dict[str, float]:
+    """A new dict name → float from a mapping of real numbers, else InvalidInputError.
+
+    The check of a mapping argument (base parameters, fractions, an estimate): a mapping (not a
+    list, None or a string), string keys, each value one real number (:func:`real_scalar`,
+    finite unless ``finite=False``), no key outside ``known``, every key of ``required``. The
+    errors name ``name`` or ``name['key']``.
+
+    Args:
+        name: the argument's name, for the message.
+        value: the candidate.
+        known: the keys allowed (None: any string).
+        required: the keys that must be present.
+        finite: refuse NaN and ±inf values.
+
+    Returns:
+        The values as floats, in ``value``'s order.
+    """
+    if not isinstance(value, Mapping):
+        raise InvalidInputError(name, value, "a mapping name → real number")
+    out = {}
+    for key, x in value.items():
+        if not isinstance(key, str) or (known is not None and key not in known):
+            expected = "string keys" if known is None else f"keys among {list(known)}"
+            raise InvalidInputError(name, key, expected, f"the key {key!r}")
+        number = real_scalar(f"{name}[{key!r}]", x, "a real number")
+        if finite and not math.isfinite(number):
+            raise NonFiniteError(f"{name}[{key!r}]", x, "a finite number")
+        out[key] = number
+    missing = [k for k in required if k not in out]
+    if missing:
+        raise InvalidInputError(name, sorted(out), f"every one of {list(required)}", f"missing {missing}")
+    return out
+
+
 def _fmt(shape: tuple[int | None, ...]) -> str:
     return "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
 
@@ -215,7 +269,10 @@ def real_array(
     """A new float64 array of the real numbers in ``value`` (any shape), else ``error``.
 
     Accepts nested lists and tuples, and numpy arrays, of integers and floats; refuses
-    strings, bools, complex numbers, other objects and ragged nesting, naming ``name``. The
+    strings, bools, complex numbers, other objects and ragged nesting, naming ``name``. A masked
+    array (:mod:`numpy.ma`) with a masked entry, or a list holding one or the masked constant,
+    is refused (:func:`numpy.asarray` would drop the mask and use the value under it, or NaN);
+    one with no entry masked is its data. The
     result is a copy unless ``copy=False`` (a gain kept from it never aliases the caller's array); entries
     may be non-finite (the caller checks).
 
@@ -232,6 +289,9 @@ def real_array(
     """
     if isinstance(value, str | bytes):
         raise error(name, value, expected, "a string is not a number here")
+    masked = _masked_entry(value)
+    if masked is not None:
+        raise error(name, value, expected, masked)
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError) as exc:  # ragged nesting, objects numpy cannot arrange
@@ -248,3 +308,35 @@ def real_array(
     if kind not in "iuf":
         raise error(name, value, expected, f"entries of dtype {raw.dtype} are not real numbers")
     return raw.astype(float, copy=copy)
+
+
+def _masked_entry(value: object) -> str | None:
+    """Why ``value`` cannot be read without losing a :mod:`numpy.ma` mask, or None if it can.
+
+    A masked array with a masked entry, or a list or tuple holding one (or the masked constant
+    ``numpy.ma.masked``) at any depth: :func:`numpy.asarray` drops the mask and uses the value
+    under it (an array) or NaN with a warning (the constant). The walk is iterative, so a
+    deeply nested list cannot exhaust the stack; a plain ndarray is never walked.
+    """
+    if isinstance(value, np.ma.MaskedArray):
+        return _mask_detail(value)
+    if not isinstance(value, list | tuple):
+        return None
+    stack = [value]
+    while stack:
+        for item in stack.pop():
+            if isinstance(item, list | tuple):
+                stack.append(item)
+            elif isinstance(item, np.ma.MaskedArray) and (why := _mask_detail(item)) is not None:
+                return why
+    return None
+
+
+def _mask_detail(arr: np.ma.MaskedArray) -> str | None:
+    mask = np.ma.getmaskarray(arr)
+    if not mask.any():
+        return None
+    if arr.ndim == 0:
+        return "a masked value (numpy.ma.masked): fill or drop it first"
+    where = tuple(int(i) for i in np.argwhere(mask)[0])
+    return f"a masked array with masked entries (the first at index {where}): fill or compress it first"

@@ -56,7 +56,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import real_array, real_scalar
 from ..exceptions import GainError, InvalidInputError
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from . import terminal_sliding
 from .controller import Controller, ReferencePoint, diagonal_gain, nonnegative
 from .laws.atsm import adapt_exact
@@ -91,12 +91,17 @@ def scaled_gamma(theta0: ArrayLike, rate: float = DEFAULT_ADAPTATION_RATE) -> np
 
     Raises:
         ~scara_pin.exceptions.GainError: ``theta0`` not finite reals, or ``rate`` not a finite
-            number ≥ 0.
+            number ≥ 0, or γ θ0_i² beyond float64 (θ0 near 1e154).
     """
     theta = real_array("theta0", theta0, "finite base parameters θ0, shape (m,)", error=GainError)
     if theta.ndim != 1 or not np.all(np.isfinite(theta)):
         raise GainError("theta0", theta0, "finite base parameters θ0, shape (m,)")
-    return nonnegative("rate", rate) * theta * theta
+    rate = nonnegative("rate", rate)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is named below, not warned
+        gamma = rate * theta * theta
+    if not np.all(np.isfinite(gamma)):
+        raise GainError("theta0", theta0, f"base parameters whose squares times γ = {rate:g} are finite in float64")
+    return gamma
 
 
 def _box_side(name: str, value: object, default: np.ndarray) -> np.ndarray:
@@ -174,6 +179,7 @@ class AdaptiveTerminalSlidingController(TerminalSlidingController):
         robust_columns: object = None,
         record: bool = False,
     ) -> None:
+        as_robot("robot", robot)
         if regressor is None or theta0 is None:
             raise GainError(
                 "regressor" if regressor is None else "theta0", None, "given: the adaptation needs Y and θ0"

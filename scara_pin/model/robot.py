@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._optional import require
-from .._validation import as_vector
+from .._validation import as_vector, boolean
 from ..exceptions import InvalidInputError, URDFError, URDFLimitError, URDFMasslessBodyError
 from .urdf_check import MAX_DOF, _dof_reason, checked_xml
 
@@ -73,6 +73,21 @@ class Robot:
     package_dirs: tuple[str, ...] = ()
     parameters_fn: ParametersFn | None = field(default=None, repr=False)
     _local: threading.local = field(default_factory=threading.local, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.model, pin.Model):
+            raise InvalidInputError("model", self.model, "a pin.Model")
+        for key in ("name", "tool_frame", "source"):
+            if not isinstance(getattr(self, key), str):
+                raise InvalidInputError(key, getattr(self, key), "a string")
+        if not self.model.existFrame(self.tool_frame):
+            raise InvalidInputError("tool_frame", self.tool_frame, "a frame of the model")
+        if self.tool_frame_id != self.model.getFrameId(self.tool_frame):
+            raise InvalidInputError("tool_frame_id", self.tool_frame_id, f"the index of {self.tool_frame!r}")
+        if not (isinstance(self.package_dirs, tuple) and all(isinstance(d, str) for d in self.package_dirs)):
+            raise InvalidInputError("package_dirs", self.package_dirs, "a tuple of directory names (str)")
+        if self.parameters_fn is not None and not callable(self.parameters_fn):
+            raise InvalidInputError("parameters_fn", self.parameters_fn, "None or a callable robot → parameters")
 
     @property
     def data(self) -> pin.Data:
@@ -148,6 +163,40 @@ class Robot:
         )
 
 
+def as_robot(name: str, value: object, role: str = "", *, optional: bool = False) -> Robot | None:
+    """``value`` itself if it is a :class:`Robot`, else InvalidInputError naming ``name``.
+
+    The check of every public function that takes a robot (``robot``, ``nominal``, ``plant``),
+    before anything reads ``value.model``: None, a string, a bare ``pin.Model`` or a path would
+    otherwise end in AttributeError ``'model'`` deep inside the call.
+
+    Args:
+        name: the argument's name, for the message.
+        value: the candidate.
+        role: what the robot is for, for the message (e.g. ``"the simulated plant"``).
+        optional: None is allowed too (a parameter ``Robot | None``, None meaning a default).
+
+    Returns:
+        ``value``.
+
+    Raises:
+        InvalidInputError: ``value`` is not a Robot (the message says what it is, and how to
+            make a Robot from a path or a ``pin.Model``).
+    """
+    if isinstance(value, Robot) or (optional and value is None):
+        return value
+    expected = f"a scara_pin Robot ({role})" if role else "a scara_pin Robot"
+    if optional:
+        expected += " or None"
+    if isinstance(value, pin.Model):
+        detail = "a bare pin.Model: load the robot with load_urdf or load_scara"
+    elif isinstance(value, str | os.PathLike):
+        detail = "a path, not a robot: load it with load_urdf"
+    else:
+        detail = f"a {type(value).__name__}"
+    raise InvalidInputError(name, value, expected, detail)
+
+
 def load_urdf(
     path: str | os.PathLike[str],
     *,
@@ -172,7 +221,8 @@ def load_urdf(
         path: the URDF file.
         tool_frame: the frame used as the tool; default the last frame of the model (the
             deepest link of the last chain).
-        package_dirs: where ``package://`` meshes are looked up (only for visualisation).
+        package_dirs: where ``package://`` meshes are looked up (only for visualisation): a
+            directory or a sequence of directories.
         floating_base: add a free-flyer root joint (then nq = nv + 1).
         armature: rotor inertias, shape (nv,) [kg·m² for revolute, kg for prismatic joints];
             URDF has no tag for them, so they are set on ``model.armature``. Default zeros.
@@ -192,14 +242,42 @@ def load_urdf(
             URDFInertialError (also a PhysicalConsistencyError) when a link's inertial is
             physically impossible, URDFMasslessBodyError when a moving body has no mass.
         InvalidInputError: ``path`` not a path or no file, unknown tool frame, wrong armature
-            shape.
+            shape; an option of the wrong type (:func:`robot_options`; ``check``,
+            ``floating_base`` and ``mimic`` not bools), each named.
     """
     if not isinstance(path, str | os.PathLike):
         raise InvalidInputError("path", path, "a path (str or os.PathLike) to a URDF file")
+    package_dirs = robot_options(tool_frame, package_dirs, name, parameters_fn)
     model = build_model(path, check=check, floating_base=floating_base, mimic=mimic)
     source = os.fspath(path)
     _check_body_masses(model, source)
     return finish_robot(model, source, tool_frame, package_dirs, armature, name, parameters_fn)
+
+
+def robot_options(tool_frame: object, package_dirs: object, name: object, parameters_fn: object) -> tuple[str, ...]:
+    """The options of a Robot checked before anything is built; the package directories as strings.
+
+    A single path for ``package_dirs`` is one directory (``"/opt"`` was split into the
+    directories ``"/"``, ``"o"``, ``"p"``, ``"t"``); ``tool_frame=5`` and ``package_dirs=5``
+    reached Pinocchio's C++ signature errors, ``name=5`` was accepted.
+
+    Raises:
+        InvalidInputError: ``tool_frame`` or ``name`` not None or a string; ``package_dirs`` not
+            a path or a sequence of paths (str or os.PathLike); ``parameters_fn`` not None or
+            callable.
+    """
+    for key, value in (("tool_frame", tool_frame), ("name", name)):
+        if value is not None and not isinstance(value, str):
+            raise InvalidInputError(key, value, "None or a string")
+    if isinstance(package_dirs, str | os.PathLike):
+        package_dirs = (package_dirs,)
+    if not (isinstance(package_dirs, Sequence) and all(isinstance(d, str | os.PathLike) for d in package_dirs)):
+        raise InvalidInputError(
+            "package_dirs", package_dirs, "a directory or a sequence of directories (str or os.PathLike)"
+        )
+    if parameters_fn is not None and not callable(parameters_fn):
+        raise InvalidInputError("parameters_fn", parameters_fn, "None or a callable robot → parameters")
+    return tuple(os.fspath(d) for d in package_dirs)
 
 
 def build_model(
@@ -233,6 +311,11 @@ def build_model(
         URDFError, InvalidInputError: as :func:`~scara_pin.model.urdf_check.check_urdf`, or
             Pinocchio refuses the checked document (the message gives its reason).
     """
+    check, floating_base, mimic = (
+        boolean("check", check),
+        boolean("floating_base", floating_base),
+        boolean("mimic", mimic),
+    )
     text = checked_xml(path, xml=xml, mimic=mimic, full=check, floating_base=floating_base)
     source = "<string>" if path is None else os.fspath(path)
     args = (text, pin.JointModelFreeFlyer()) if floating_base else (text,)
@@ -340,7 +423,7 @@ def finish_robot(
         tool_frame=tool_frame,
         tool_frame_id=model.getFrameId(tool_frame),
         source=source,
-        package_dirs=tuple(str(p) for p in package_dirs),
+        package_dirs=robot_options(tool_frame, package_dirs, name, parameters_fn),
         parameters_fn=parameters_fn,
     )
 
@@ -365,7 +448,7 @@ def load_example_robot(name: str, *, tool_frame: str | None = None) -> Robot:
     """
     ROBOTS = require("example_robot_data.robots_loader", "examples", purpose="load_example_robot").ROBOTS
 
-    if name not in ROBOTS:
+    if not isinstance(name, str) or name not in ROBOTS:
         raise InvalidInputError("name", name, f"a robot of example-robot-data, one of {sorted(ROBOTS)}")
     loader = ROBOTS[name]()
     return load_urdf(
