@@ -258,16 +258,25 @@ class Manifest:
         return self.directory / MANIFEST
 
 
-def begin(out: str | os.PathLike[str], settings: Mapping[str, object]) -> Manifest:
+def begin(
+    out: str | os.PathLike[str],
+    settings: Mapping[str, object],
+    *,
+    keep: Mapping[str, Mapping[str, object]] | None = None,
+) -> Manifest:
     """Start a run's output directory: create it, and write its manifest first, ``"incomplete"``.
 
     Temporary files left in it by an interrupted write (``.<name>.<random>.tmp``) are removed.
     Files of an earlier run stay until overwritten; until :meth:`Manifest.finish`,
-    :func:`verify` reports them as not listed.
+    :func:`verify` reports them as not listed, but those in ``keep``, which the first manifest
+    already lists (a resumed run's finished files: no moment, a crash or a full disk included,
+    leaves a manifest on disk that lists fewer than the earlier one did).
 
     Args:
         out: the directory (created with its parents).
         settings: plain data describing the run (strict JSON), kept in the manifest.
+        keep: files of the earlier run to list from the start (relative path → the earlier
+            manifest's ``{"sha256", "size"}``, checked by the caller).
 
     Returns:
         The :class:`Manifest`, to :meth:`~Manifest.write` files through and
@@ -282,6 +291,7 @@ def begin(out: str | os.PathLike[str], settings: Mapping[str, object]) -> Manife
     if directory.exists() and not directory.is_dir():
         raise NotADirectoryError(errno.ENOTDIR, "exists and is not a directory", str(directory))
     manifest = Manifest(directory, settings)
+    manifest.files.update({rel: dict(entry) for rel, entry in (keep or {}).items()})
     strict_json.dumps(manifest.as_dict(), name=MANIFEST)  # refuse bad settings before touching a file
     directory.mkdir(parents=True, exist_ok=True)
     for leftover in directory.iterdir():

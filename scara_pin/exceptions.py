@@ -31,6 +31,7 @@ The tree says what went wrong::
     ├── SimulationDivergedError (RuntimeError)  a run failed: when and which joint
     │   └── JointLimitError                  … a joint left its position limit
     ├── ImplicitSolverError (RuntimeError)   the implicit sliding step did not converge
+    ├── StudyInterruptedError (RuntimeError) a study stopped: what was lost, what is kept, how to resume
     ├── ViewerError (RuntimeError)           the meshcat server or viewer failed
     └── MissingDependencyError (ImportError) an optional extra is not installed
 
@@ -354,6 +355,38 @@ class ImplicitSolverError(ScaraPinError, RuntimeError):
         super().__init__(
             f"implicit sliding step: residual {residual:.3g} above the tolerance {tolerance:.3g} after "
             f"{iterations} Newton iterations"
+        )
+
+
+class StudyInterruptedError(ScaraPinError, RuntimeError):
+    """A study stopped before its end; the chunks it finished are kept, and the same call resumes it.
+
+    Raised by :func:`~scara_pin.study.robustness.run_study` when its Dask scheduler goes away,
+    when a chunk's task kills every worker that runs it, or when a file of the output directory
+    cannot be written (a full disk, a file-size limit). Every chunk the directory's manifest
+    lists is whole; running the same study into the same directory again keeps those chunks
+    and runs the others only.
+
+    Attributes:
+        out: the study's output directory.
+        lost: what was lost, in words (the scheduler, the file that could not be written, the
+            chunk whose workers died).
+        path: the scheduler's address, or the file's path, or the chunk's file.
+        kept: the chunks finished and listed in the manifest, kept for the resume.
+        total: the study's chunks.
+        remedy: what to do before running the study again.
+    """
+
+    def __init__(self, out: str, lost: str, path: str, kept: int, total: int, remedy: str) -> None:
+        self.out = out
+        self.lost = lost
+        self.path = path
+        self.kept = kept
+        self.total = total
+        self.remedy = remedy
+        super().__init__(
+            f"study in {out} stopped: {lost}. {kept} of its {total} chunks are finished and kept; {remedy}, then "
+            f"run the same study into {out} again: it keeps them and runs the other {total - kept}"
         )
 
 

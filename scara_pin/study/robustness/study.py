@@ -14,16 +14,28 @@ keeps the chunk files that are listed and whole, and runs the others; other sett
 refused, naming the first that differs. The report is written last, then the manifest is
 marked complete. Rows, seeding and schema: :mod:`scara_pin.study.robustness.runs` and
 docs/robustness.md.
+
+**Faults** (docs/limits.md, "A study's faults"). A chunk's rows are a function of (settings,
+its runs) alone, so a chunk run twice, or by another worker, gives the same bytes. A worker
+that dies is Dask's to handle: the scheduler hands its chunks to the other workers and the
+nanny starts a new one; the client never sees it. What Dask cannot mend stops the study with a
+:class:`~scara_pin.exceptions.StudyInterruptedError` that names what was lost and how many
+chunks are kept: a lost scheduler (its address), a chunk whose task killed every worker that
+ran it (Dask's ``KilledWorker``), a file that could not be written (a full disk). Every chunk the
+manifest lists stays whole (atomic writes), and the same call resumes.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
+import contextlib
+import errno
 import hashlib
 import io
 import logging
 import math
 import os
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -33,7 +45,7 @@ from ... import _outputs
 from ..._optional import require
 from ...batch import numba_engine
 from ...control import registry
-from ...exceptions import InvalidInputError
+from ...exceptions import InvalidInputError, StudyInterruptedError
 from ...model.scara import load_scara
 from ...sim.actuators import TorqueLimit
 from ...sim.results import SimulationResult
@@ -43,6 +55,7 @@ from .options import Settings
 from .runs import COLUMNS, METRICS, base_scenario, measurement_noise, run_chunk, run_plant
 
 if TYPE_CHECKING:
+    import distributed
     import pyarrow as pa
 
 #: Runs whose plants are drawn in the client before any task starts, so that a spread with no
@@ -54,6 +67,8 @@ MAX_WORKERS = 256
 CONNECT_TIMEOUT = 5.0
 #: The settings key that marks a robustness study's manifest.
 STUDY = "robustness"
+#: Dask's reason for the futures it cancels when their client loses its scheduler.
+_SCHEDULER_LOST = "scheduler-connection-lost"
 
 #: A chunk runner: (settings, run indices) → rows with the keys of ``COLUMNS``.
 Runner = Callable[[Settings, Sequence[int]], list[dict[str, object]]]
@@ -243,6 +258,83 @@ def _client(workers: int, scheduler: str | None, timeout: float) -> tuple[Any, A
     return distributed.Client(cluster), cluster
 
 
+class _Stop:
+    """Makes a study's :class:`~scara_pin.exceptions.StudyInterruptedError`: what is kept so far, of how many.
+
+    ``kept`` counts the chunks the manifest on disk lists: those found at the start until
+    :attr:`manifest` is set, then the manifest's.
+    """
+
+    def __init__(self, directory: Path, kept: int, total: int) -> None:
+        self.directory = directory
+        self.manifest: _outputs.Manifest | None = None
+        self._kept = kept
+        self.total = total
+
+    def __call__(self, lost: str, path: str, remedy: str) -> StudyInterruptedError:
+        """The error for ``lost`` (in words), at ``path``, with what to do (``remedy``)."""
+        files = self.manifest.files if self.manifest is not None else {}
+        kept = sum(rel.startswith("chunks/") for rel in files) if self.manifest is not None else self._kept
+        return StudyInterruptedError(str(self.directory), lost, path, kept, self.total, remedy)
+
+    @contextlib.contextmanager
+    def writing(self, chunk: str | None = None) -> Iterator[None]:
+        """Writes to the output directory; an :class:`OSError` (a full disk) becomes the study's error.
+
+        ``chunk``: the chunk being recorded. If its file was written but the manifest could not
+        be, it is taken off the manifest's list too: it was never listed on disk, and a resume
+        runs it again.
+        """
+        try:
+            yield
+        except OSError as exc:
+            if chunk is not None and self.manifest is not None:
+                self.manifest.files.pop(chunk, None)
+            path = str(exc.filename) if exc.filename is not None else str(self.directory)
+            full = exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
+            remedy = "free space on its disk (or raise the quota or the file-size limit)" if full else "fix that"
+            raise self(f"could not write {path} ({exc.strerror or exc})", path, remedy) from exc
+
+
+def _gathered(
+    client: distributed.Client, futures: dict[Any, range], address: str, stop: _Stop
+) -> Iterator[tuple[range, bytes]]:
+    """(chunk, Parquet bytes) of each task as it ends; what Dask could not mend raises the study's error.
+
+    The futures are waited for on ``client``'s event loop. :func:`distributed.as_completed`
+    takes the loop of the default client otherwise, which is the caller's when the study runs
+    inside ``with Client(...)``: then a chunk whose result a dying worker held (Dask recomputes
+    it) raised "Event ... bound to a different event loop" (found by the killed-worker test).
+
+    A worker that dies is not seen here: the scheduler runs its tasks again elsewhere. Seen
+    here, as :class:`~scara_pin.exceptions.StudyInterruptedError`: the scheduler lost (Dask
+    cancels every future of a client that loses its scheduler), and a task that killed
+    ``allowed-failures`` + 1 workers in turn (Dask's ``KilledWorker``). A task's own exception
+    is raised as it is.
+    """
+    distributed = require("distributed", STUDY, purpose="the robustness study on Dask")
+    for future in distributed.as_completed(futures, loop=client.loop):
+        chunk = futures[future]
+        try:
+            data = future.result()
+        except concurrent.futures.CancelledError as exc:
+            reason = getattr(exc, "reason", "cancelled")
+            if reason != _SCHEDULER_LOST:
+                raise stop(f"Dask cancelled the task of {chunk_name(chunk)} ({reason})", address, "see why") from exc
+            lost = f"its Dask scheduler {address} went away (Dask: {reason})"
+            remedy = "start a scheduler and its workers again (or run without one, on a LocalCluster)"
+            raise stop(lost, address, remedy) from exc
+        except distributed.KilledWorker as exc:
+            name = chunk_name(chunk)
+            lost = (
+                f"each of the {exc.allowed_failures + 1} Dask workers that ran {name} (runs {chunk.start} to "
+                f"{chunk.stop - 1}) died running it"
+            )
+            remedy = "find why in the workers' logs (memory, a crash in compiled code)"
+            raise stop(lost, name, remedy) from exc
+        yield chunk, data
+
+
 def run_study(
     out: str | os.PathLike[str],
     *,
@@ -305,6 +397,10 @@ def run_study(
             (``spread``, naming the parameter), other settings than those in ``out`` (named),
             an unreachable scheduler (``scheduler``, naming the address).
         MissingDependencyError: dask or pyarrow missing (the ``robustness`` extra).
+        StudyInterruptedError: the study stopped before its end, keeping what it finished: its
+            scheduler went away (naming the address), a chunk's task killed every worker that
+            ran it (naming the chunk), or a file could not be written (naming the file; a full
+            disk). The same call resumes it.
     """
     settings = _settings(
         runs,
@@ -341,29 +437,30 @@ def run_study(
     todo = [c for c in settings.chunks if chunk_name(c) not in kept]
     if todo and (scheduler is not None or workers > 0):
         client, cluster = _client(workers, scheduler, timeout)
+    stop = _Stop(directory, len(kept), len(settings.chunks))
     try:
-        manifest = _outputs.begin(directory, recorded)
-        manifest.files.update(kept)
-        (directory / "chunks").mkdir(exist_ok=True)
-        if kept:
-            manifest.add(directory / next(iter(kept)))
+        with stop.writing():
+            manifest = stop.manifest = _outputs.begin(directory, recorded, keep=kept)
+            (directory / "chunks").mkdir(exist_ok=True)
         if client is None:
             done: Iterable = ((c, _task(runner, settings, list(c))) for c in todo)
         else:
             warm = _warm_ups(client, settings, runner, nominal)
             laws = registry.entries(settings.controllers)
             futures = {client.submit(_worker_task, runner, settings, list(c), warm, laws, pure=False): c for c in todo}
-            done = ((futures[f], f.result()) for f in require("distributed", STUDY).as_completed(futures))
+            done = _gathered(client, futures, scheduler or cluster.scheduler_address, stop)
         for chunk, data in progress(done, total=len(todo)) if progress is not None else done:
-            manifest.write(chunk_name(chunk), data)
+            with stop.writing(chunk_name(chunk)):
+                manifest.write(chunk_name(chunk), data)
     finally:
         if client is not None:
             client.close()
         if cluster is not None:
             cluster.close()
     table = load_results(directory)
-    written = tuple(report(table, directory, written=manifest.add)) if report is not None else ()
-    manifest.finish()
+    with stop.writing():
+        written = tuple(report(table, directory, written=manifest.add)) if report is not None else ()
+        manifest.finish()
     return StudyResult(directory, settings, len(todo), len(kept), table.num_rows, written)
 
 
