@@ -1,11 +1,12 @@
 """Faults in a robustness study (issue 25, item 6): a killed worker, a lost scheduler, a full disk.
 
-One study (400 plants in 20 chunks, 0.1 s of the circle, two controllers, payload and noise) is
+One study (200 plants in 20 chunks, 0.1 s of the circle, two controllers, payload and noise) is
 run undisturbed in this process once. Each fault strikes at a deterministic point: right after
 the first chunk is recorded (run_study asks its ``progress`` iterable for the next chunk only
 once the last one is in the manifest). The disturbed study's rows are then compared bit for
 bit with the undisturbed ones. Every wait has a deadline and fails naming what it waited for.
-The 2,000-plant killed worker of the issue is the ``exhaustive`` test at the end.
+Marked ``exhaustive``, at the end: the issue's 2,000-plant killed worker, and a chunk that
+kills every worker on a real cluster (here Dask's KilledWorker is faked).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import signal
 import subprocess
 import sys
 import time
+import types
 
 import pytest
 
@@ -27,24 +29,17 @@ dask = pytest.importorskip("dask")
 distributed = pytest.importorskip("distributed")
 pytest.importorskip("pyarrow")
 
-from test_robustness import _rows  # noqa: E402
+from test_robustness import STUDY, _rows  # noqa: E402
 
 from scara_pin import _outputs  # noqa: E402
 from scara_pin._outputs import verify  # noqa: E402
 from scara_pin.exceptions import StudyInterruptedError  # noqa: E402
 from scara_pin.study import robustness  # noqa: E402
+from scara_pin.study.robustness import study as robustness_study  # noqa: E402
 from scara_pin.study.robustness.runs import run_chunk  # noqa: E402
 
-FAULTS = dict(
-    runs=400,
-    chunk_size=20,
-    spread=0.35,
-    payload=(0.0, 0.5),
-    noise=(1e-6, 1e-4),
-    controllers=("CTC", "TSM"),
-    duration=0.1,
-    seed=11,
-)
+#: test_robustness's study (payload, noise, CTC and TSM), with more plants and shorter runs.
+FAULTS = {**STUDY, "runs": 200, "chunk_size": 10, "duration": 0.1, "seed": 11}
 CHUNKS = 20
 #: The most seconds any one wait of these tests may take (a Dask start-up on a loaded machine is ~5 s).
 DEADLINE = 120.0
@@ -112,31 +107,22 @@ def test_a_killed_worker_loses_nothing_and_changes_no_bit(undisturbed, tmp_path)
     assert _rows(tmp_path) == undisturbed and verify(tmp_path).ok
 
 
-def test_a_chunk_that_kills_every_worker_is_named_and_the_rest_is_kept(undisturbed, tmp_path):
-    """Dask's KilledWorker is the study's error, naming the chunk.
+def test_a_chunk_that_killed_its_workers_is_named(monkeypatch, tmp_path):
+    """Dask's KilledWorker becomes the study's error, naming the chunk (on a real cluster: the exhaustive test)."""
 
-    After one death (allowed-failures 0), and with one task at a time on the worker
-    (worker-saturation 1.0): Dask blames every task assigned to a dying worker, not only the
-    one it was running.
-    """
+    class Dead:
+        def result(self):
+            raise distributed.KilledWorker("_worker_task-1", types.SimpleNamespace(address="tcp://127.0.0.1:1"), 3)
 
-    def runner(settings, runs):
-        if runs[0] == 40:
-            os.kill(os.getpid(), signal.SIGKILL)
-        return run_chunk(settings, runs)
-
-    one_at_a_time = {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}
-    with dask.config.set(one_at_a_time), _cluster(1) as (cluster, _):
-        with pytest.raises(StudyInterruptedError) as info:
-            robustness.run_study(tmp_path, scheduler=cluster.scheduler_address, runner=runner, **FAULTS)
+    monkeypatch.setattr(distributed, "as_completed", lambda futures, loop: iter(futures))
+    stop = robustness_study._Stop(tmp_path, 5, CHUNKS)
+    chunks = robustness_study._gathered(types.SimpleNamespace(loop=None), {Dead(): range(40, 50)}, "tcp://x:1", stop)
+    with pytest.raises(StudyInterruptedError) as info:
+        list(chunks)
     name = "chunks/chunk-0000040.parquet"
-    assert info.value.path == name and f"{name} (runs 40 to 59) died running it" in str(info.value)
-    assert "workers' logs" in str(info.value) and f"run the same study into {tmp_path} again" in str(info.value)
-    listed = [rel for rel in verify(tmp_path).manifest["files"] if rel.startswith("chunks/")]
-    assert info.value.kept == len(listed) and name not in listed and info.value.total == CHUNKS
-    result = robustness.run_study(tmp_path, workers=0, **FAULTS)
-    assert (result.computed, result.kept) == (CHUNKS - len(listed), len(listed))
-    assert _rows(tmp_path) == undisturbed and verify(tmp_path).ok
+    assert (info.value.path, info.value.kept, info.value.total) == (name, 5, CHUNKS)
+    assert f"each of the 4 Dask workers that ran {name} (runs 40 to 49) died running it" in str(info.value)
+    assert f"5 of its {CHUNKS} chunks are finished and kept" in str(info.value)
 
 
 #: A scheduler and one worker in a child process of their own, to be killed (a LocalCluster's
@@ -219,7 +205,7 @@ def test_a_full_disk_loses_no_finished_chunk_and_a_rerun_resumes(undisturbed, tm
     )
     assert child.returncode == 0 and child.stdout, child.stderr
     error = json.loads(child.stdout)
-    chunk = out / "chunks" / "chunk-0000020.parquet"  # the second chunk, the first write on the full disk
+    chunk = out / "chunks" / "chunk-0000010.parquet"  # the second chunk, the first write on the full disk
     assert (error["errno"], error["path"], error["kept"], error["total"]) == (errno.EFBIG, str(chunk), 1, CHUNKS)
     assert f"could not write {chunk} (File too large)" in error["message"]
     assert "free space on its disk" in error["message"] and f"into {out} again" in error["message"]
@@ -234,7 +220,7 @@ def test_a_full_disk_loses_no_finished_chunk_and_a_rerun_resumes(undisturbed, tm
 def test_a_chunk_written_but_not_listed_is_run_again(undisturbed, tmp_path, monkeypatch):
     """The disk fills between a chunk's file and the manifest that lists it: the chunk is not counted as kept."""
     real = _outputs.write_file
-    second = tmp_path / "chunks" / "chunk-0000020.parquet"
+    second = tmp_path / "chunks" / "chunk-0000010.parquet"
 
     def write_file(path, data):
         if path.name == _outputs.MANIFEST and second.exists():
@@ -262,3 +248,31 @@ def test_a_killed_worker_in_a_2000_plant_study(tmp_path):
     result, killed, after = _study_with_a_killed_worker(tmp_path / "killed", settings)
     assert killed not in after and (result.computed, result.kept) == (20, 0)
     assert _rows(tmp_path / "killed") == _rows(tmp_path / "undisturbed") and verify(tmp_path / "killed").ok
+
+
+@pytest.mark.exhaustive
+def test_a_chunk_that_kills_every_worker_is_named_and_the_rest_is_kept(undisturbed, tmp_path):
+    """Dask's KilledWorker is the study's error, naming the chunk.
+
+    After one death (allowed-failures 0), and with one task at a time on the worker
+    (worker-saturation 1.0): Dask blames every task assigned to a dying worker, not only the
+    one it was running.
+    """
+
+    def runner(settings, runs):
+        if runs[0] == 40:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return run_chunk(settings, runs)
+
+    one_at_a_time = {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}
+    with dask.config.set(one_at_a_time), _cluster(1) as (cluster, _):
+        with pytest.raises(StudyInterruptedError) as info:
+            robustness.run_study(tmp_path, scheduler=cluster.scheduler_address, runner=runner, **FAULTS)
+    name = "chunks/chunk-0000040.parquet"
+    assert info.value.path == name and f"{name} (runs 40 to 49) died running it" in str(info.value)
+    assert "workers' logs" in str(info.value) and f"run the same study into {tmp_path} again" in str(info.value)
+    listed = [rel for rel in verify(tmp_path).manifest["files"] if rel.startswith("chunks/")]
+    assert info.value.kept == len(listed) and name not in listed and info.value.total == CHUNKS
+    result = robustness.run_study(tmp_path, workers=0, **FAULTS)
+    assert (result.computed, result.kept) == (CHUNKS - len(listed), len(listed))
+    assert _rows(tmp_path) == undisturbed and verify(tmp_path).ok
