@@ -85,6 +85,8 @@ def _kill_a_busy_worker(client):
         if busy:
             os.kill(client.run(os.getpid, workers=busy[:1])[busy[0]], signal.SIGKILL)
             return busy[0]
+        states = client.run_on_scheduler(lambda dask_scheduler: {ts.state for ts in dask_scheduler.tasks.values()})
+        assert states & {"waiting", "queued", "processing"}, f"every chunk ended before a worker was killed: {states}"
         time.sleep(0.01)
     raise AssertionError(f"no worker ran a chunk within {DEADLINE} s")
 

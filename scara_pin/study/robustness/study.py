@@ -382,7 +382,8 @@ def run_study(
             ``scheduler``.
         scheduler: a Dask scheduler's address (``tcp://host:8786``), or None for a LocalCluster.
         progress: wraps the iterable of finished chunks, called as ``progress(it, total=n)``
-            (e.g. ``tqdm``).
+            (e.g. ``tqdm``); each chunk it yields is written and listed in the manifest before
+            the next is asked for.
         report: called last as ``report(table, out, written=manifest.add)``, returns the files
             it wrote (:func:`scara_pin.viz.robustness_report.write_report`).
         runner: what runs one chunk (default :func:`~scara_pin.study.robustness.runs.run_chunk`,
