@@ -250,6 +250,13 @@ def test_bad_options_are_named(tmp_path, change, argument):
     assert not (tmp_path / "x").exists()
 
 
+def test_an_out_that_is_a_file_is_refused_by_name(tmp_path):
+    (tmp_path / "x").write_text("not a study")
+    with pytest.raises(InvalidInputError) as info:
+        robustness.run_study(tmp_path / "x", workers=0, **STUDY)
+    assert info.value.argument == "out" and (tmp_path / "x").read_text() == "not a study"
+
+
 def test_an_unreachable_scheduler_is_named(tmp_path):
     address = "tcp://127.0.0.1:9"
     with pytest.raises(InvalidInputError) as info:

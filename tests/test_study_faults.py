@@ -244,7 +244,7 @@ def test_a_chunk_written_but_not_listed_is_run_again(undisturbed, tmp_path, monk
 
 @pytest.mark.exhaustive
 def test_a_killed_worker_in_a_2000_plant_study(tmp_path):
-    """The issue's size: 2,000 plants in 20 chunks, 0.55 s each; the same checks as the small test."""
+    """The issue's size: 2,000 plants in 20 chunks, 0.55 s of the circle; the same checks as the small test."""
     settings = {**FAULTS, "runs": 2000, "chunk_size": 100, "duration": 0.55}
     robustness.run_study(tmp_path / "undisturbed", workers=0, **settings)
     result, killed, after = _study_with_a_killed_worker(tmp_path / "killed", settings)

@@ -273,8 +273,7 @@ class _Stop:
 
     def __call__(self, lost: str, path: str, remedy: str) -> StudyInterruptedError:
         """The error for ``lost`` (in words), at ``path``, with what to do (``remedy``)."""
-        files = self.manifest.files if self.manifest is not None else {}
-        kept = sum(rel.startswith("chunks/") for rel in files) if self.manifest is not None else self._kept
+        kept = self._kept if self.manifest is None else sum(rel.startswith("chunks/") for rel in self.manifest.files)
         return StudyInterruptedError(str(self.directory), lost, path, kept, self.total, remedy)
 
     @contextlib.contextmanager
@@ -291,8 +290,10 @@ class _Stop:
             if chunk is not None and self.manifest is not None:
                 self.manifest.files.pop(chunk, None)
             path = str(exc.filename) if exc.filename is not None else str(self.directory)
-            full = exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
-            remedy = "free space on its disk (or raise the quota or the file-size limit)" if full else "fix that"
+            if exc.errno in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
+                remedy = "free space on its disk (or raise the quota or the file-size limit)"
+            else:
+                remedy = f"make {self.directory} writable"
             raise self(f"could not write {path} ({exc.strerror or exc})", path, remedy) from exc
 
 
@@ -320,7 +321,8 @@ def _gathered(
         except concurrent.futures.CancelledError as exc:
             reason = getattr(exc, "reason", "cancelled")
             if reason != _SCHEDULER_LOST:
-                raise stop(f"Dask cancelled the task of {chunk_name(chunk)} ({reason})", address, "see why") from exc
+                lost = f"Dask cancelled the task of {chunk_name(chunk)} ({reason})"
+                raise stop(lost, address, "find why in the scheduler's logs") from exc
             lost = f"its Dask scheduler {address} went away (Dask: {reason})"
             remedy = "start a scheduler and its workers again (or run without one, on a LocalCluster)"
             raise stop(lost, address, remedy) from exc
@@ -431,6 +433,8 @@ def run_study(
     if runner is run_chunk:
         preflight(settings, nominal)
     directory = Path(out)
+    if directory.exists() and not directory.is_dir():
+        raise InvalidInputError("out", str(directory), "a directory to write (or to resume)", "it is a file")
     recorded = {"study": STUDY, **settings.as_dict()}
     strict_json.check(recorded, "settings")
     kept = _refuse_other_settings(directory, recorded) if (directory / _outputs.MANIFEST).is_file() else {}
