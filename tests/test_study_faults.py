@@ -4,7 +4,7 @@ One study (200 plants in 20 chunks, 0.1 s of the circle, two controllers, payloa
 run undisturbed in this process once. Each fault strikes at a deterministic point: right after
 the first chunk is recorded (run_study asks its ``progress`` iterable for the next chunk only
 once the last one is in the manifest). The disturbed study's rows are then compared bit for
-bit with the undisturbed ones. Every wait has a deadline and fails naming what it waited for.
+bit with the undisturbed ones. The tests' own waits have deadlines that fail naming what they waited for.
 Marked ``exhaustive``, at the end: the issue's 2,000-plant killed worker, and a chunk that
 kills every worker on a real cluster (here Dask's KilledWorker is faked).
 """
