@@ -64,7 +64,10 @@ def _short(value: object) -> str:
         return str(value) if value.size <= 12 else f"a masked array of shape {value.shape}"
     if isinstance(value, np.ndarray):
         return np.array2string(value, precision=6, threshold=12, max_line_width=120)
-    return _REPR.repr(value)
+    text = _REPR.repr(value)
+    if "\n" in text:  # an object whose repr is a report (a pin.Model's): its type and first line
+        text = f"<{type(value).__name__}: {text.split(chr(10), 1)[0].strip()} …>"
+    return text
 
 
 def _repr() -> reprlib.Repr:

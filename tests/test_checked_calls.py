@@ -389,3 +389,11 @@ def test_joint_sine_of_overflowing_values_is_named(t):
     sine = sp.JointSine(centre=huge, amplitude=huge, angular_velocity=1e300)
     with pytest.raises(NonFiniteResultError, match="JointSine"):
         sine(t)
+
+
+def test_an_object_whose_repr_is_a_report_is_named_in_one_line(scara):
+    """A pin.Model's repr is a many-line report of its joints: the message gives its type and first line."""
+    with pytest.raises(InvalidInputError) as info:
+        sp.mass_matrix(scara.model, np.zeros(4))
+    message = str(info.value)
+    assert "\n" not in message and "<Model: Nb joints = 5" in message and "pin.Model" in message, message
