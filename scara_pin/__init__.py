@@ -47,6 +47,7 @@ from .model import (
 )
 from .sim import SimulationResult, perturbed_plant, scara_plant, simulate
 
+#: The package's version, in this one place (pyproject.toml reads it; CHANGELOG.md says what changed).
 __version__ = "0.1.0"
 
 __all__ = [

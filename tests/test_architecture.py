@@ -17,7 +17,8 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "scara_pin"
-LAYERS = {"_base": 0, "model": 1, "control": 2, "sim": 3, "batch": 4, "study": 5, "viz": 6, "cli": 7}
+# __main__ (``python -m scara_pin``) is the command line's entry point, above it.
+LAYERS = {"_base": 0, "model": 1, "control": 2, "sim": 3, "batch": 4, "study": 5, "viz": 6, "cli": 7, "__main__": 8}
 
 
 def _modules() -> dict[str, Path]:

@@ -1,7 +1,8 @@
 """Packaging: what ``import scara_pin`` loads, the optional extras' errors, and the wheel itself.
 
 The wheel test builds the wheel from a copy of the sources, installs it with ``--no-deps`` into
-a fresh virtual environment outside the checkout, and runs ``scara-pin view --html`` there. The
+a fresh virtual environment outside the checkout, and runs ``python -m scara_pin --version``,
+``scara-pin view --html``, a small ``reproduce`` and a small ``robustness`` study there. The
 environment borrows this one's installed dependencies (pin, meshcat, ...) through a ``.pth``
 file, leaving out the editable install's finder, so that the only scara_pin it can import is the
 wheel's.
@@ -119,7 +120,7 @@ def scene_paths(html: str) -> set[str]:
 
 
 @pytest.mark.slow
-def test_the_wheel_installed_elsewhere_writes_the_viewer_page(repo, scara, tmp_path):
+def test_the_wheel_installed_elsewhere_runs_the_commands(repo, scara, tmp_path):
     # 1. Build the wheel from a copy of what it is made of (the checkout stays clean).
     src = tmp_path / "src"
     src.mkdir()
@@ -182,18 +183,24 @@ def test_the_wheel_installed_elsewhere_writes_the_viewer_page(repo, scara, tmp_p
     assert package.is_relative_to(purelib.resolve()), f"imported {package}, not the wheel's copy"
     assert urdf == source and urdf.is_relative_to(purelib.resolve()) and urdf.name == "scara.urdf"
     assert meshcat_file.is_relative_to(borrowed.resolve())  # the dependencies are borrowed
-    view = subprocess.run(
-        [str(env / "bin" / "scara-pin"), "view", "--html", "out.html"],
-        cwd=elsewhere,
-        env=environ,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert view.returncode == 0, view.stdout + view.stderr
+
+    def command(*argv: str) -> subprocess.CompletedProcess:
+        done = subprocess.run(argv, cwd=elsewhere, env=environ, capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, (argv, done.stdout + done.stderr)
+        return done
+
+    version = run_python("import importlib.metadata as m; print(m.version('scara-pin'))", python=python)
+    assert command(python, "-m", "scara_pin", "--version").stdout == f"scara-pin {version.stdout.strip()}\n"
+    cli = str(env / "bin" / "scara-pin")
+    command(cli, "view", "--html", "out.html")
     html = (elsewhere / "out.html").read_text(encoding="utf-8")
     geoms = pin.buildGeomFromUrdf(
         scara.model, scara.source, pin.GeometryType.VISUAL, package_dirs=list(scara.package_dirs)
     ).geometryObjects
     nodes = {f"/meshcat/scara/visuals/{g.name}" for g in geoms}
     assert len(nodes) == 11 and nodes <= scene_paths(html)
+    command(cli, "reproduce", "--out", "paper", "--quiet", "--workers", "0", "--scenarios", "disturbance/main/CTC")
+    command(cli, "verify", "paper")
+    study = ("--runs", "4", "--controllers", "ctc", "--duration", "0.05", "--engine", "simulate", "--workers", "0")
+    command(cli, "robustness", *study, "--quiet", "--out", "study")
+    command(cli, "verify", "study")

@@ -32,6 +32,7 @@ import os
 import sys
 from collections.abc import Sequence
 
+from .. import __version__
 from . import checks, reproduce, robot, robustness, view
 from ._common import Parser, one_line, os_error
 
@@ -40,6 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``scara-pin``."""
     parser = Parser(prog="scara-pin", description="SCARA terminal sliding control on Pinocchio.")
     parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    parser.add_argument("--version", action="version", version=f"scara-pin {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     robot.add_summary(sub)
     robot.add_laws(sub)
