@@ -5,11 +5,12 @@ from __future__ import annotations
 import pytest
 
 from scara_pin import _outputs
+from scara_pin.batch import simulate as batch_simulate
 from scara_pin.model import kinematics, robot, scara_ik, urdf_check
 from scara_pin.sim import dense, results, simulator
 
 #: The modules whose bounds the page covers; every MAX_* constant of theirs must be on it.
-MODULES = (urdf_check, robot, results, _outputs, simulator, dense, scara_ik)
+MODULES = (urdf_check, robot, results, _outputs, simulator, dense, scara_ik, batch_simulate)
 #: Bounds not spelled MAX_*.
 OTHERS = (
     (results, "INFLATION_FLOOR"),

@@ -17,12 +17,16 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from scara_pin.batch import simulate as batch_simulate
+from scara_pin.batch.simulate import BatchPlants, simulate_batch
+from scara_pin.control.computed_torque import ComputedTorqueController
 from scara_pin.control.controller import ReferencePoint
 from scara_pin.control.references import hold
 from scara_pin.exceptions import InvalidInputError, RunLimitError
 from scara_pin.model.dynamics import gravity
 from scara_pin.sim import simulator
 from scara_pin.sim.elastic import simulate_elastic
+from scara_pin.sim.plants import random_plants
 from scara_pin.sim.results import SimulationResult
 from scara_pin.sim.simulator import MAX_OUTPUT_BYTES, MAX_SUBSTEPS, MAX_TICKS, MAX_WORK, output_bytes, simulate
 
@@ -194,3 +198,71 @@ def test_simulate_elastic_has_simulate_s_bounds(scara, kw, argument, words):
 def test_every_bound_is_stated_in_the_docstrings():
     for name in ("MAX_TICKS", "MAX_SUBSTEPS", "MAX_WORK", "MAX_OUTPUT_BYTES"):
         assert f":data:`{name}`" in simulator.__doc__ and name in simulate.__doc__ + simulator.__doc__
+
+
+# --- the batch engine's knobs (scara_pin.batch.simulate) --------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def batch_case(scara):
+    """Three random plants, CTC, a hold: what simulate_batch takes."""
+    plants = BatchPlants.from_robots([p for _, p in random_plants(scara, 3, seed=2)])
+    return plants, ComputedTorqueController(scara), hold(Q0)
+
+
+def _batch(scara, batch_case, **kw):
+    """20 ticks of the hold on the three plants (the numpy engine), with ``kw``."""
+    plants, ctrl, ref = batch_case
+    return simulate_batch(plants, ctrl, ref, duration=0.02, nominal=scara, q0=Q0, windows={"all": (0.0, 0.02)}, **kw)
+
+
+@pytest.mark.parametrize(
+    ("change", "argument", "quantity"),
+    [
+        (dict(substeps=MAX_SUBSTEPS + 1), "substeps", "substeps"),
+        (dict(fine_points=10**7), "fine_points", "fine points"),
+    ],
+)
+def test_the_batch_refuses_substeps_and_fine_points_beyond_their_bounds(scara, batch_case, change, argument, quantity):
+    start = time.perf_counter()
+    with pytest.raises(RunLimitError) as info:
+        _batch(scara, batch_case, **change)
+    assert (info.value.argument, info.value.quantity) == (argument, quantity)
+    assert time.perf_counter() - start < 1.0, "refused before it ran"
+
+
+@settings(max_examples=20, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])  # fmt: skip # noqa: E501
+@given(substeps=st.integers(1, 4), bound=st.integers(100, 300))
+def test_the_batch_work_is_refused_exactly_above_its_bound(scara, batch_case, monkeypatch, substeps, bound):
+    monkeypatch.setattr(batch_simulate, "MAX_BATCH_WORK", bound)
+    work = 3 * 20 * substeps  # 3 plants, 20 ticks
+    if work <= bound:
+        assert not _batch(scara, batch_case, substeps=substeps).diverged.any()
+        return
+    with pytest.raises(RunLimitError) as info:
+        _batch(scara, batch_case, substeps=substeps)
+    assert (info.value.quantity, info.value.count, info.value.limit) == ("work", work, bound)
+    assert info.value.argument == "plants, duration, substeps"
+
+
+@settings(max_examples=20, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])  # fmt: skip # noqa: E501
+@given(m=st.sampled_from([1, 4, 10]), torque=st.booleans(), record=st.booleans(), slack=st.integers(-1, 1))
+def test_the_batch_memory_is_refused_exactly_above_its_bound(scara, batch_case, monkeypatch, m, torque, record, slack):
+    need = batch_simulate.batch_bytes(3, 20, m, (False, torque, record))
+    monkeypatch.setattr(batch_simulate, "MAX_BATCH_BYTES", need + slack)
+    kw = dict(fine_points=m, record=record, torque_from=0.0 if torque else None)
+    if slack >= 0:
+        out = _batch(scara, batch_case, **kw)
+        assert not out.diverged.any()
+        if record:  # what batch_bytes counts for the record is what the result holds
+            assert out.q_ticks.nbytes == 8 * 4 * 21 * 3
+        return
+    with pytest.raises(RunLimitError) as info:
+        _batch(scara, batch_case, **kw)
+    assert (info.value.quantity, info.value.count, info.value.limit) == ("bytes", need, need - 1)
+
+
+def test_a_studys_chunk_is_well_inside_the_batch_bounds():
+    """The study's default chunk (250 plants, 3 s at 1 ms, 2 substeps, 10 fine points, noise and torques kept)."""
+    assert 250 * 3000 * 2 < batch_simulate.MAX_BATCH_WORK / 1000
+    assert batch_simulate.batch_bytes(250, 3000, 10, (True, True, False)) < batch_simulate.MAX_BATCH_BYTES / 40

@@ -50,7 +50,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import real_array, real_scalar
 from ..control.references import TabulatedReference, as_reference_point, reference_function
-from ..exceptions import InvalidInputError
+from ..exceptions import InvalidInputError, RunLimitError
 from ..model.friction import VELOCITY_SCALE, friction_parameters
 from ..model.robot import Robot, as_robot
 from ..model.scara_ik import ScaraKinematics
@@ -60,7 +60,7 @@ from ..sim.dense import DEFAULT_FINE_POINTS, fine_reference
 from ..sim.disturbances import _std, noise_std
 from ..sim.limits import position_limits
 from ..sim.metrics import SETTLED_HOLD
-from ..sim.simulator import DEFAULT_SUBSTEPS, _max_error, _positive, _ticks
+from ..sim.simulator import DEFAULT_SUBSTEPS, MAX_OUTPUT_BYTES, MAX_SUBSTEPS, _max_error, _positive, _ticks
 from . import numba_engine
 from .control import batched_controller, nominal_theta
 from .dynamics import forward_dynamics
@@ -71,6 +71,20 @@ DEFAULT_WINDOWS = {"transient": (0.0, 0.25), "stationary": (0.5, 3.0)}
 
 #: Most plants one batch may hold (a bound on the working arrays, which grow with B).
 MAX_BATCH = 1_000_000
+
+#: Most fine (between-the-ticks) points a period (the default is 10; ``simulate``'s output
+#: rate is bounded by its output memory instead).
+MAX_FINE_POINTS = 1000
+
+#: Most work one batch may do: plants × ticks × substeps (the compiled engine does about 2·10⁶
+#: plant-ticks a second at the default 2 substeps on 2 cores, docs/batched.md: 10¹⁰ is about 40
+#: minutes there, and ten times that on the numpy engine). A study splits its plants into
+#: chunks, each one batch, so the bound is on a chunk.
+MAX_BATCH_WORK = 10_000_000_000
+
+#: Most bytes of the arrays one batch allocates in proportion to its ticks (the reference, the
+#: fine grid, the noise, the torque and tick records; :func:`batch_bytes`): simulate's bound.
+MAX_BATCH_BYTES = MAX_OUTPUT_BYTES
 
 
 @dataclass(frozen=True, slots=True)
@@ -346,6 +360,8 @@ def simulate_batch(
     Raises:
         InvalidInputError: a bad argument, named (as ``simulate``'s checks, plus ``plants``,
             ``nominal``, ``windows``, ``fine_points``, ``noise``, ``settle_tolerance``, ``torque_from``).
+        RunLimitError: the batch is beyond a bound on its substeps, fine points, work or memory
+            (:func:`check_batch`), refused before it starts.
     """
     as_robot("nominal", nominal, "the nominal SCARA (kinematics, joint limits)")
     if not isinstance(plants, BatchPlants):
@@ -362,6 +378,7 @@ def simulate_batch(
     if engine not in ("numpy", "numba"):
         raise InvalidInputError("engine", engine, "'numpy' or 'numba'")
     m = int(fine_points)
+    check_batch(plants.size, n_steps, int(substeps), m, duration, (noise is not None, torque_from is not None, record))
     bound = _max_error(max_error, 4)[:, None]
     n = n_steps + 1
     b = plants.size
@@ -380,6 +397,60 @@ def simulate_batch(
         numba_engine.check_law(law, record)
         return _run_numba(run, x, kin)
     return _run_numpy(run, x, record)
+
+
+def batch_bytes(b: int, n_steps: int, m: int, kept: tuple[bool, bool, bool]) -> int:
+    """The bytes of the arrays a batch allocates in proportion to its ticks (:data:`MAX_BATCH_BYTES`).
+
+    Args:
+        b: plants.
+        n_steps: periods.
+        m: fine points a period.
+        kept: (measurement noise, a torque record, a record of the ticks' configurations).
+
+    Returns:
+        The reference at the ticks (3 × 4 floats a tick) and on the fine grid (q_d and x_d, 7
+        floats a fine point, with the grid's times and Hermite weights, 6 more), then per plant
+        and tick the noise (8 floats), the torque record (4) and the tick record (4) when kept.
+    """
+    n = n_steps + 1
+    per_tick_and_plant = 8 * kept[0] + 4 * kept[1] + 4 * kept[2]
+    return 8 * (12 * n + 13 * n_steps * m + n + per_tick_and_plant * n * b)
+
+
+def check_batch(b: int, n_steps: int, substeps: int, m: int, duration: object, kept: tuple[bool, bool, bool]) -> None:
+    """RunLimitError unless a batch is within its bounds, before anything is allocated or run.
+
+    The bounds: ``sim.simulator.MAX_SUBSTEPS``, :data:`MAX_FINE_POINTS`, :data:`MAX_BATCH_WORK`
+    and :data:`MAX_BATCH_BYTES`; :func:`simulate_batch` calls it. B ≤ :data:`MAX_BATCH` and the
+    ticks ≤ ``sim.simulator.MAX_TICKS`` are checked where they are read.
+
+    Args:
+        b: plants.
+        n_steps: periods.
+        substeps: RK4 steps a period.
+        m: fine points a period.
+        duration: the caller's ``duration`` [s], for the messages.
+        kept: as :func:`batch_bytes`.
+
+    Raises:
+        RunLimitError: naming the argument, the bound and how much the batch asks for.
+    """
+    if substeps > MAX_SUBSTEPS:
+        raise RunLimitError("substeps", substeps, "substeps", substeps, MAX_SUBSTEPS, "RK4 steps a controller period")
+    if m > MAX_FINE_POINTS:
+        raise RunLimitError("fine_points", m, "fine points", m, MAX_FINE_POINTS, "points between two ticks")
+    work = b * n_steps * substeps
+    if work > MAX_BATCH_WORK:
+        detail = f"plants × ticks × substeps = {b} × {n_steps} × {substeps}; split the plants into batches"
+        raise RunLimitError("plants, duration, substeps", (b, duration, substeps), "work", work, MAX_BATCH_WORK, detail)
+    total = batch_bytes(b, n_steps, m, kept)
+    if total > MAX_BATCH_BYTES:
+        what = ", ".join(name for name, on in zip(("noise", "torque_from", "record"), kept, strict=True) if on)
+        detail = f"{b} plants, {n_steps + 1} ticks, {m} fine points a tick" + (
+            f"; kept per plant: {what}" if what else ""
+        )
+        raise RunLimitError("plants, duration", (b, duration), "bytes", total, MAX_BATCH_BYTES, detail)
 
 
 class _Run(NamedTuple):
@@ -535,4 +606,15 @@ def _run_numba(run: _Run, x: np.ndarray, kin: ScaraKinematics) -> BatchResult:
     return _result(run, alive, (when, codes[1], why), final, **extra)
 
 
-__all__ = ["MAX_BATCH", "BatchNoise", "BatchPlants", "BatchResult", "simulate_batch"]
+__all__ = [
+    "MAX_BATCH",
+    "MAX_BATCH_BYTES",
+    "MAX_BATCH_WORK",
+    "MAX_FINE_POINTS",
+    "BatchNoise",
+    "BatchPlants",
+    "BatchResult",
+    "batch_bytes",
+    "check_batch",
+    "simulate_batch",
+]
