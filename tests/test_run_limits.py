@@ -25,6 +25,7 @@ from scara_pin.control.references import hold
 from scara_pin.exceptions import InvalidInputError, RunLimitError
 from scara_pin.model.dynamics import gravity
 from scara_pin.sim import simulator
+from scara_pin.sim.dense import MAX_FINE_SAMPLES
 from scara_pin.sim.elastic import simulate_elastic
 from scara_pin.sim.plants import random_plants
 from scara_pin.sim.results import SimulationResult
@@ -266,3 +267,11 @@ def test_a_studys_chunk_is_well_inside_the_batch_bounds():
     """The study's default chunk (250 plants, 3 s at 1 ms, 2 substeps, 10 fine points, noise and torques kept)."""
     assert 250 * 3000 * 2 < batch_simulate.MAX_BATCH_WORK / 1000
     assert batch_simulate.batch_bytes(250, 3000, 10, (True, True, False)) < batch_simulate.MAX_BATCH_BYTES / 40
+
+
+def test_more_fine_samples_than_their_bound_is_a_run_limit(run):
+    """dense.MAX_FINE_SAMPLES is a resource bound like the others: RunLimitError naming output_rate."""
+    out, started, _ = run(duration=10.0, output_rate=1e7)  # 10,000 ticks × 10,000 fine points
+    assert not started and isinstance(out, RunLimitError)
+    asked = (out.argument, out.quantity, out.count, out.limit)
+    assert asked == ("output_rate", "fine samples", 10**8 + 1, MAX_FINE_SAMPLES)

@@ -48,7 +48,7 @@ import pinocchio as pin
 
 from .._validation import as_array, real_scalar
 from ..control.references import JointReference, JointSine, TabulatedReference, as_reference_point, reference_function
-from ..exceptions import InvalidInputError, ScaraPinError
+from ..exceptions import InvalidInputError, RunLimitError, ScaraPinError
 from ..model.robot import Robot, as_robot
 from ..model.scara_ik import ScaraKinematics
 from .results import SimulationResult
@@ -90,8 +90,9 @@ def fine_steps(output_rate: object, dt: float, n_steps: int, nq: int, nv: int) -
 
     Raises:
         InvalidInputError: ``output_rate`` is not "auto", None or a positive whole multiple of
-            1/dt (within 1e-9 relative), gives more than :data:`MAX_FINE_SAMPLES` samples, or
-            the robot has nq ≠ nv.
+            1/dt (within 1e-9 relative), or the robot has nq ≠ nv.
+        RunLimitError: it gives more than :data:`MAX_FINE_SAMPLES` samples (a resource bound,
+            as the simulator's others).
     """
     if output_rate is None:
         return None, "output_rate=None: recorded at the ticks only"
@@ -107,7 +108,8 @@ def fine_steps(output_rate: object, dt: float, n_steps: int, nq: int, nv: int) -
     if m < 1 or abs(m - rate * dt) > 1e-9 * m:
         raise InvalidInputError("output_rate", output_rate, expected, f"output_rate·dt = {rate * dt:.12g}")
     if n_steps * m + 1 > MAX_FINE_SAMPLES:
-        raise InvalidInputError("output_rate", output_rate, f"at most {MAX_FINE_SAMPLES:.0e} fine samples a run")
+        detail = f"{n_steps} ticks × {m} fine points a tick, + 1"
+        raise RunLimitError("output_rate", output_rate, "fine samples", n_steps * m + 1, MAX_FINE_SAMPLES, detail)
     if nq != nv:
         raise InvalidInputError("output_rate", output_rate, "None for a robot with nq ≠ nv (a free-flyer)")
     return m, None
