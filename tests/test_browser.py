@@ -20,15 +20,23 @@ fails, it does not skip.
 
 from __future__ import annotations
 
-import io
 import json
-import os
-import tempfile
 import time
 from pathlib import Path
 
+import chromium
 import numpy as np
 import pytest
+from chromium import (
+    FIND_JS,
+    NODES_READY_JS,
+    SCENE_JS,
+    assert_no_errors,
+    flush_logs,
+    screenshot,
+    set_visible,
+    wait_for,
+)
 
 from scara_pin.cli import main
 from scara_pin.viz import viewer as vis
@@ -38,108 +46,8 @@ from scara_pin.viz.server import start_server
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMEDRIVER = Path("/usr/bin/chromedriver")
-WIDTH, HEIGHT = 1280, 800
 SEEK = 1.0  # the HTML animation is paused at this time [s] for the screenshots
-TIMEOUT = 30.0  # explicit waits [s]: generous for a 2-core CI machine
 
-# Flags: headless, software WebGL (SwiftShader: --use-gl=swiftshader no longer gives WebGL in
-# current Chromium; --enable-unsafe-swiftshader opts in), and no background traffic to Google
-# services, which this machine's closed network refuses.
-CHROMIUM_FLAGS = (
-    "--headless=new",
-    "--no-sandbox",  # runs as root in CI
-    "--disable-gpu",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--disable-dev-shm-usage",  # small /dev/shm in containers
-    f"--window-size={WIDTH},{HEIGHT}",
-)
-
-# Looks a meshcat node up by its path ("/meshcat/scara/..."); null if there is none.
-FIND_JS = """
-function find(path) {
-  let node = viewer.scene_tree;
-  for (const part of path.split("/").filter((s) => s.length > 0)) {
-    node = node.children[part];
-    if (node === undefined) return null;
-  }
-  return node;
-}
-"""
-
-# The page's scene, as seen by the camera: for each visual node, whether it is a visible mesh,
-# its colour, where its centre projects on the screen [CSS px], and which robot mesh a ray from
-# the camera through that pixel meets first.
-SCENE_JS = (
-    """
-const [robotName, paths] = arguments;
-const THREE = MeshCat.THREE;
-"""
-    + FIND_JS
-    + """viewer.scene.updateMatrixWorld(true);
-const canvas = viewer.renderer.domElement;
-const rect = canvas.getBoundingClientRect();
-const meshes = new Map();
-const out = {nodes: {}, lines: {}, canvas: [rect.left, rect.top, rect.width, rect.height],
-             ratio: window.devicePixelRatio};
-for (const path of paths) {
-  const node = find(path);
-  const leaf = node && node.children["<object>"];
-  if (!leaf) { out.nodes[path] = null; continue; }
-  const obj = leaf.object;
-  meshes.set(obj, path);
-  let visible = true;
-  for (let o = obj; o; o = o.parent) visible = visible && o.visible;
-  const p = obj.getWorldPosition(new THREE.Vector3()).project(viewer.camera);
-  out.nodes[path] = {
-    type: obj.type, visible: visible, color: obj.material ? obj.material.color.getHex() : null,
-    ndc: [p.x, p.y, p.z],
-    x: rect.left + (p.x + 1) / 2 * rect.width, y: rect.top + (1 - p.y) / 2 * rect.height,
-  };
-}
-const robot = find("/meshcat/" + robotName);
-for (const path in out.nodes) {
-  const n = out.nodes[path];
-  if (!n || !robot) continue;
-  const ray = new THREE.Raycaster();
-  ray.setFromCamera(new THREE.Vector2(n.ndc[0], n.ndc[1]), viewer.camera);
-  const hits = ray.intersectObject(robot.object, true).filter((h) => meshes.has(h.object));
-  n.first = hits.length > 0 ? meshes.get(hits[0].object) : null;
-}
-for (const kind of ["desired", "executed"]) {
-  const node = find("/meshcat/paths/" + kind);
-  const leaf = node && node.children["<object>"];
-  out.lines[kind] = leaf ? {type: leaf.object.type, points: leaf.object.geometry.attributes.position.count,
-                            color: leaf.object.material.color.getHex()} : null;
-}
-const gl = viewer.renderer.getContext();
-const info = gl.getExtension("WEBGL_debug_renderer_info");
-out.webgl = info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
-return out;
-"""
-)
-
-# True once every visual node of the robot is a mesh in the page's scene graph.
-NODES_READY_JS = """
-const paths = arguments[0];
-if (typeof viewer === "undefined") return false;
-return paths.every((path) => {
-  let node = viewer.scene_tree;
-  for (const part of path.split("/").filter((s) => s.length > 0)) {
-    node = node.children[part];
-    if (node === undefined) return false;
-  }
-  const leaf = node.children["<object>"];
-  return leaf !== undefined && leaf.object.isMesh === true;
-});
-"""
 
 # True once every node is at its expected position [m] and the camera aims at the target [m].
 POSE_JS = (
@@ -159,16 +67,6 @@ return Object.entries(expected).every(([path, xyz]) => {
 """
 )
 
-# Set a node's visibility, then call back after two frames (the render happens in the first).
-SHOW_JS = """
-const [path, visible, done] = arguments;
-let node = viewer.scene_tree;
-for (const part of path.split("/").filter((s) => s.length > 0)) node = node.children[part];
-node.object.visible = visible;
-viewer.set_dirty();
-requestAnimationFrame(() => requestAnimationFrame(() => done(true)));
-"""
-
 
 @pytest.fixture(scope="module")
 def artifacts(tmp_path_factory) -> Path:
@@ -179,30 +77,8 @@ def artifacts(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def browser():
     """One headless Chromium for the module, with a fresh profile; always quit."""
-    missing = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not os.access(p, os.X_OK)]
-    if missing:
-        pytest.fail(
-            f"the browser test needs headless Chromium, missing: {', '.join(missing)}; install the Debian "
-            "packages chromium and chromium-driver (apt-get install -y chromium chromium-driver; .ci/run does)",
-            pytrace=False,
-        )
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    options = webdriver.ChromeOptions()
-    options.binary_location = str(CHROMIUM)
-    for flag in CHROMIUM_FLAGS:
-        options.add_argument(flag)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
-    with tempfile.TemporaryDirectory(prefix="scara-pin-chromium-", ignore_cleanup_errors=True) as profile:
-        options.add_argument(f"--user-data-dir={profile}")
-        # An explicit driver path: Selenium Manager is never asked to download anything.
-        driver = webdriver.Chrome(service=Service(executable_path=str(CHROMEDRIVER)), options=options)
-        try:
-            driver.set_script_timeout(TIMEOUT)
-            yield driver
-        finally:
-            driver.quit()
+    with chromium.session() as driver:
+        yield driver
 
 
 @pytest.fixture
@@ -291,22 +167,6 @@ def wait_for_pose(driver, viewer, q) -> None:
     wait_for(driver, POSE_JS, expected, [float(c) for c in target], three)
 
 
-def wait_for(driver, script: str, *args, timeout: float = TIMEOUT) -> None:
-    from selenium.common.exceptions import TimeoutException
-    from selenium.webdriver.support.ui import WebDriverWait
-
-    try:
-        WebDriverWait(driver, timeout, poll_frequency=0.1).until(lambda d: d.execute_script(script, *args))
-    except TimeoutException:
-        logs = driver.get_log("browser")
-        pytest.fail(f"timed out after {timeout} s waiting for: {script[:200]}\nbrowser log: {logs}")
-
-
-def flush_logs(driver) -> None:
-    driver.get_log("browser")
-    driver.get_log("performance")
-
-
 def page_requests(driver) -> list[str]:
     """URLs the page requested since the last flush (Chrome DevTools network events)."""
     urls = []
@@ -317,18 +177,6 @@ def page_requests(driver) -> list[str]:
             if not url.startswith("chrome:"):  # the browser's own pages (new tab), not ours
                 urls.append(url)
     return urls
-
-
-def screenshot(driver, path: Path) -> np.ndarray:
-    from PIL import Image
-
-    png = driver.get_screenshot_as_png()
-    path.write_bytes(png)
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
-
-
-def set_visible(driver, node: str, visible: bool) -> None:
-    driver.execute_async_script(SHOW_JS, node, visible)
 
 
 def check_page(driver, robot, nodes, stem: Path, samples: int) -> None:
@@ -373,21 +221,6 @@ def check_page(driver, robot, nodes, stem: Path, samples: int) -> None:
 
     # 3. No JavaScript error (warnings, e.g. SwiftShader's "GPU stall due to ReadPixels", are fine).
     assert_no_errors(driver)
-
-
-def assert_no_errors(driver) -> None:
-    """No SEVERE entry in the browser log since the last read, but meshcat's missing favicon.
-
-    The browser asks every http server for /favicon.ico; meshcat's has none and answers 404,
-    which Chromium logs as a SEVERE *network* entry. That one entry is not a page error.
-    """
-    errors = [
-        e
-        for e in driver.get_log("browser")
-        if e["level"] == "SEVERE"
-        and not (e.get("source") == "network" and e["message"].split(" ", 1)[0].endswith("/favicon.ico"))
-    ]
-    assert errors == [], errors
 
 
 def urdf_colours(robot) -> dict[str, int]:
