@@ -47,7 +47,7 @@ reproduce: $(STAMP)
 # ruff: pyflakes, pycodestyle, imports, bugbear, pyupgrade, numpy, and the public API's docstrings
 # (pydocstyle, Google convention) and annotations (pyproject.toml, [tool.ruff]).
 lint: $(STAMP)
-	$(VENV)/bin/ruff check scara_pin tests benchmarks tools notebooks docs/api
+	$(VENV)/bin/ruff check scara_pin tests benchmarks tools notebooks docs/conf.py
 	$(VENV)/bin/ruff format --check scara_pin tests benchmarks tools
 
 # The quick benchmarks (a few minutes): the fast core's targets first, then the others.
@@ -69,16 +69,13 @@ urdf: $(STAMP)
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache
 
-# The API reference from the docstrings (docs/api), warnings as errors, into build/docs/.
-# The doc tools (docs/api/requirements.txt) are installed into .venv on first use.
-DOCS_STAMP := $(VENV)/.docs-installed
+# The site (docs/: the guide, the notebooks, the API reference; docs/conf.py), warnings as
+# errors, into build/docs/. A notebook is rendered from its executed copy in build/notebooks/
+# (written by `make test`) when that is current, else executed here. The doc tools are the
+# `docs` extra, part of `test`.
 DOCS_OUT := build/docs
 
-$(DOCS_STAMP): $(STAMP) docs/api/requirements.txt
-	$(PY) -m pip install --quiet -r docs/api/requirements.txt
-	touch $(DOCS_STAMP)
-
 .PHONY: docs
-docs: $(DOCS_STAMP)
-	rm -rf $(DOCS_OUT)
-	$(PY) -m sphinx -W --keep-going -b html docs/api $(DOCS_OUT)
+docs: $(STAMP)
+	rm -rf $(DOCS_OUT) build/jupyter_execute
+	$(PY) -m sphinx -W --keep-going -b html docs $(DOCS_OUT)

@@ -1,12 +1,23 @@
-"""Sphinx configuration for the scara-pin API reference (``make docs``).
+"""Sphinx configuration of the scara-pin site (``make docs``): the guide, the notebooks, the API.
 
-One page per module of scara_pin, written by :func:`_write_module_pages` into ``_generated/``
-(gitignored) on every build, so a new module needs no edit here. A module's page documents what
-the module itself defines (``ignore-module-all``), so a name re-exported by a package
-(``scara_pin.load_scara`` is ``scara_pin.model.scara.load_scara``) is described once, where it
-is defined; a package's page lists its curated ``__all__`` with links there. :func:`_public_api`
-follows the ``from .x import name`` chain of each ``__init__.py`` to find the definitions, so
-the lists cannot drift from the code.
+The site is ``docs/``: the guide's Markdown pages (MyST), the six notebooks as pages (myst-nb)
+and the API reference (``api/``), with one search across them. Warnings are errors.
+
+**The notebooks execute once per CI run.** ``tests/test_notebooks.py`` executes each notebook
+in ``make test`` and, once its checks pass, writes the executed copy to ``build/notebooks/``.
+:func:`_stage_notebooks` copies each notebook into ``notebooks/`` here (generated, gitignored):
+the executed copy when it is current (same cells as the source, written after the last change
+to the source, the package and the URDF), else the source, marked for myst-nb to execute
+(``execution_mode: force`` in the notebook's metadata). myst-nb's global mode is ``off``, so a
+current copy is rendered as it is, and ``make docs`` alone still builds a complete site.
+
+**The API reference.** One page per module of scara_pin, written by :func:`_write_module_pages`
+into ``api/_generated/`` (gitignored) on every build, so a new module needs no edit here. A
+module's page documents what the module itself defines (``ignore-module-all``), so a name
+re-exported by a package (``scara_pin.load_scara`` is ``scara_pin.model.scara.load_scara``) is
+described once, where it is defined; a package's page lists its curated ``__all__`` with links
+there. :func:`_public_api` follows the ``from .x import name`` chain of each ``__init__.py`` to
+find the definitions, so the lists cannot drift from the code.
 
 The pages are written here rather than by autosummary's ``:recursive:`` because autosummary
 resolves ``scara_pin.sim.simulator`` to the function the package re-exports, not to the module
@@ -21,15 +32,23 @@ from __future__ import annotations
 import ast
 import importlib
 import importlib.util
+import json
 import pkgutil
 import re
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from docutils import nodes
+from latex2mathml.converter import convert as latex_to_mathml
+from sphinx.ext import viewcode
+from sphinx.util import logging as sphinx_logging
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
 sys.path.insert(0, str(ROOT))  # the checkout, also when the package is not installed editable
 
 import scara_pin  # noqa: E402
+from scara_pin._io import write_text  # noqa: E402
 
 project = "scara-pin"
 author = "scara-pin contributors"
@@ -41,10 +60,30 @@ extensions = [
     "sphinx.ext.autosummary",
     "sphinx.ext.napoleon",
     "sphinx.ext.viewcode",
+    "myst_nb",  # Markdown (MyST, myst-parser) and notebooks, executed or not
 ]
 
 root_doc = "index"
-exclude_patterns = ["_build", "requirements.txt"]
+exclude_patterns = ["_build", "requirements.txt", "**/.ipynb_checkpoints"]
+source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
+
+# MyST: "#heading" links within and across pages resolve to the heading's slug (h1–h3).
+myst_heading_anchors = 3
+myst_enable_extensions = ["dollarmath"]  # the notebooks' $…$ and $$…$$ maths
+myst_update_mathjax = False
+
+# Maths as MathML, written at build time (latex2mathml) and drawn by the browser itself: the
+# site works offline, where Sphinx's default, MathJax, is a script from a CDN.
+html_math_renderer = "mathml"
+
+# myst-nb: render the staged notebooks as they are; a stale one carries execution_mode "force"
+# in its metadata (_stage_notebooks). An error in a cell fails the build; each runs in a
+# temporary directory (notebook 04 writes its HTML file into the working directory).
+nb_execution_mode = "off"
+nb_execution_timeout = 600
+nb_execution_raise_on_error = True
+nb_execution_in_temp = True
+nb_merge_streams = True
 
 autosummary_generate = False  # the tables only; _write_module_pages writes the pages
 
@@ -69,7 +108,7 @@ except ImportError:  # the fallback the requirements do not need, but a bare Sph
     html_theme = "alabaster"
 else:
     html_theme = "furo"
-html_title = f"scara-pin {release} API"
+html_title = f"scara-pin {release}"
 html_static_path: list[str] = []
 
 
@@ -206,13 +245,96 @@ def _resolve_reexport(app, env, node, contnode):  # noqa: ANN001, ANN202
 
 
 _PUBLIC_API = _public_api()
-_write_module_pages(Path(__file__).parent / "_generated")
+_write_module_pages(DOCS / "api" / "_generated")
 # "scara_pin.load_scara" (and "load_scara" written in scara_pin's own docstring) → its definition.
 _REEXPORTS = {f"{package}.{item.rpartition('.')[2]}": item for package, items in _PUBLIC_API.items() for item in items}
 
 
+# --- the notebooks ------------------------------------------------------------------------------
+
+NOTEBOOKS = ROOT / "notebooks"
+EXECUTED = ROOT / "build" / "notebooks"  # tests/test_notebooks.py writes the executed copies here
+STAGED = DOCS / "notebooks"  # the pages' sources (gitignored)
+
+
+def _cells(book: dict) -> list[tuple[str, str]]:
+    """A notebook's cells as (type, source): what an executed copy must share with its source."""
+    return [
+        (c["cell_type"], "".join(c["source"]) if isinstance(c["source"], list) else c["source"]) for c in book["cells"]
+    ]
+
+
+def _inputs_changed() -> float:
+    """When the package or the URDF last changed [s since the epoch]: the notebooks' other inputs."""
+    files = [*(ROOT / "scara_pin").rglob("*.py"), *(ROOT / "urdf").rglob("*")]
+    return max(f.stat().st_mtime for f in files if f.is_file())
+
+
+def _current_copy(source: Path, since: float) -> dict | None:
+    """The executed copy of ``source`` in :data:`EXECUTED`, if it is current; else None.
+
+    Current: written after the last change to ``source`` and to the package (``since``), with
+    the same cells as ``source``.
+    """
+    executed = EXECUTED / source.name
+    if not executed.is_file() or executed.stat().st_mtime <= max(source.stat().st_mtime, since):
+        return None
+    book = json.loads(executed.read_text(encoding="utf-8"))
+    return book if _cells(book) == _cells(json.loads(source.read_text(encoding="utf-8"))) else None
+
+
+def _stage_notebooks(app) -> None:  # noqa: ANN001
+    """builder-inited: write each notebook's page source into :data:`STAGED` (module docstring)."""
+    log = sphinx_logging.getLogger(__name__)
+    STAGED.mkdir(exist_ok=True)
+    since = _inputs_changed()
+    sources = sorted(NOTEBOOKS.glob("*.ipynb"))
+    for old in STAGED.glob("*.ipynb"):
+        if old.name not in {s.name for s in sources}:
+            old.unlink()
+    for source in sources:
+        book = _current_copy(source, since)
+        if book is None:
+            book = json.loads(source.read_text(encoding="utf-8"))
+            book["metadata"]["mystnb"] = {"execution_mode": "force"}
+            log.info("notebooks: %s has no current executed copy in %s; myst-nb executes it", source.name, EXECUTED)
+        else:
+            log.info("notebooks: %s rendered from its executed copy in %s", source.name, EXECUTED)
+        text = json.dumps(book, ensure_ascii=False, indent=1) + "\n"
+        page = STAGED / source.name
+        if not page.is_file() or page.read_text(encoding="utf-8") != text:
+            write_text(page, text)
+
+
+# --- maths -----------------------------------------------------------------------------------
+
+
+def _inline_math(self, node) -> None:  # noqa: ANN001
+    """HTML visitor of an inline math node: its MathML."""
+    self.body.append(latex_to_mathml(node.astext(), display="inline"))
+    raise nodes.SkipNode
+
+
+def _display_math(self, node) -> None:  # noqa: ANN001
+    """HTML visitor of a display math node: its MathML, centred as Sphinx centres its maths."""
+    self.body.append(f'<div class="math">{latex_to_mathml(node["latex"], display="block")}</div>')
+    raise nodes.SkipNode
+
+
+# Sphinx 9.0's viewcode lists on _modules/index.html every module it followed a name into, the
+# ones without Python source too (pinocchio's compiled module, reached from the type of
+# Robot.model), and links each to a page it never writes. Follow no name out of scara_pin.
+def _stay_in_scara_pin(app, modname: str, attribute: str) -> str | None:  # noqa: ANN001
+    """viewcode-follow-imported: the defining module, if it is scara_pin's; else ``modname``."""
+    followed = viewcode._get_full_modname(modname, attribute)
+    return followed if followed and followed.split(".")[0] == "scara_pin" else modname
+
+
 def setup(app):  # noqa: ANN001, ANN201
-    """Register the docstring hooks around napoleon's (priority 500)."""
+    """Stage the notebooks; MathML; viewcode inside scara_pin; the docstring hooks (around 500)."""
+    app.connect("builder-inited", _stage_notebooks)
+    app.connect("viewcode-follow-imported", _stay_in_scara_pin)
+    app.add_html_math_renderer("mathml", (_inline_math, None), (_display_math, None))
     app.connect("autodoc-process-docstring", _keep_attribute_docstring, priority=400)
     app.connect("autodoc-process-docstring", _plain_text_maths, priority=600)
     app.connect("missing-reference", _resolve_reexport)

@@ -191,16 +191,22 @@ def set_visible(driver, node: str, visible: bool) -> None:
     driver.execute_async_script(SHOW_JS, node, visible)
 
 
-def assert_no_errors(driver) -> None:
-    """No SEVERE entry in the browser log since the last read, but meshcat's missing favicon.
+def console_errors(driver) -> list[dict]:
+    """The SEVERE entries in the browser log since the last read, but a missing favicon.
 
-    The browser asks every http server for /favicon.ico; meshcat's has none and answers 404,
-    which Chromium logs as a SEVERE *network* entry. That one entry is not a page error.
+    The browser asks every http server for /favicon.ico; meshcat's (and the site's) has none and
+    answers 404, which Chromium logs as a SEVERE *network* entry. That one entry is not a page
+    error.
     """
-    errors = [
+    return [
         e
         for e in driver.get_log("browser")
         if e["level"] == "SEVERE"
         and not (e.get("source") == "network" and e["message"].split(" ", 1)[0].endswith("/favicon.ico"))
     ]
+
+
+def assert_no_errors(driver) -> None:
+    """No SEVERE entry in the browser log since the last read (:func:`console_errors`)."""
+    errors = console_errors(driver)
     assert errors == [], errors

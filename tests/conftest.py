@@ -36,8 +36,12 @@ def example_robots() -> dict[str, scara_pin.Robot]:
 # The modules that start meshcat servers share one worker: meshcat takes the first free port from
 # 6000 and 7000 up, so a server started on another worker just after one of these closed would
 # take its port, and a test that checks the closed server is gone would find the other one.
+# The site's test (test_site) builds the site from the notebooks that test_notebooks executes and
+# writes to build/notebooks/, so the two modules share a worker, the notebooks first: a notebook
+# executes once in `make test`, never again in its site builds (nor in `make docs` after it).
 SERVERS = frozenset({"test_browser", "test_viewer_security", "test_visualization"})
-FIRST = ("test_reproduction", "test_notebooks", "test_outputs", "test_batched", "test_adaptive_sliding")
+SITE = frozenset({"test_notebooks", "test_site"})
+FIRST = ("test_notebooks", "test_site", "test_reproduction", "test_outputs", "test_batched", "test_adaptive_sliding")
 
 
 def _uses_a_module_fixture(item: pytest.Item) -> bool:
@@ -53,6 +57,8 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
         module = _module(item)
         if module in SERVERS:
             item.add_marker(pytest.mark.xdist_group("meshcat-servers"))
+        elif module in SITE:
+            item.add_marker(pytest.mark.xdist_group("notebooks-and-site"))
         elif _uses_a_module_fixture(item):
             item.add_marker(pytest.mark.xdist_group(module))
     rank = {name: i for i, name in enumerate(FIRST)}
