@@ -78,4 +78,4 @@ DOCS_OUT := build/docs
 .PHONY: docs
 docs: $(STAMP)
 	rm -rf $(DOCS_OUT) build/jupyter_execute
-	$(PY) -m sphinx -W --keep-going -b html docs $(DOCS_OUT)
+	$(PY) -m sphinx -W --keep-going -j auto -b html docs $(DOCS_OUT)
