@@ -72,10 +72,11 @@ clean:
 # The site (docs/: the guide, the notebooks, the API reference; docs/conf.py), warnings as
 # errors, into build/docs/. A notebook is rendered from its executed copy in build/notebooks/
 # (written by `make test`) when that is current, else executed here. The doc tools are the
-# `docs` extra, part of `test`.
+# `docs` extra, part of `test`. One process: with -j, Sphinx 9.0's viewcode links the source
+# pages to anchors on the wrong API pages (tests/test_site.py found eleven).
 DOCS_OUT := build/docs
 
 .PHONY: docs
 docs: $(STAMP)
 	rm -rf $(DOCS_OUT) build/jupyter_execute
-	$(PY) -m sphinx -W --keep-going -j auto -b html docs $(DOCS_OUT)
+	$(PY) -m sphinx -W --keep-going -b html docs $(DOCS_OUT)

@@ -267,7 +267,7 @@ def _cells(book: dict) -> list[tuple[str, str]]:
 def _inputs_changed() -> float:
     """When the package or the URDF last changed [s since the epoch]: the notebooks' other inputs."""
     files = [*(ROOT / "scara_pin").rglob("*.py"), *(ROOT / "urdf").rglob("*")]
-    return max(f.stat().st_mtime for f in files if f.is_file())
+    return max(f.stat().st_mtime for f in files if f.is_file() and "__pycache__" not in f.parts)
 
 
 def _current_copy(source: Path, since: float) -> dict | None:

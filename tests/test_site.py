@@ -66,7 +66,7 @@ def site(repo, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("site") / "html"
     start = time.perf_counter()
     build = subprocess.run(
-        [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-j", "auto", "-q", "-b", "html", "docs", str(out)],
+        [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html", "docs", str(out)],
         cwd=repo,
         capture_output=True,
         text=True,
