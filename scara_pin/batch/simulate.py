@@ -48,7 +48,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import real_array, real_scalar
+from .._validation import integer_at_least, real_array, real_scalar
 from ..control.references import TabulatedReference, as_reference_point, reference_function
 from ..exceptions import InvalidInputError, RunLimitError
 from ..model.friction import VELOCITY_SCALE, friction_parameters
@@ -371,14 +371,11 @@ def simulate_batch(
     kin = ScaraKinematics.from_robot(nominal)
     dt = _positive("dt", dt, "a finite number > 0 [s]")
     n_steps = _ticks(duration, dt)
-    if not (isinstance(substeps, int | np.integer) and not isinstance(substeps, bool) and substeps >= 1):
-        raise InvalidInputError("substeps", substeps, "an integer ≥ 1")
-    if not (isinstance(fine_points, int | np.integer) and not isinstance(fine_points, bool) and fine_points >= 1):
-        raise InvalidInputError("fine_points", fine_points, "an integer ≥ 1")
+    substeps = integer_at_least("substeps", substeps, 1)
+    m = integer_at_least("fine_points", fine_points, 1)
     if engine not in ("numpy", "numba"):
         raise InvalidInputError("engine", engine, "'numpy' or 'numba'")
-    m = int(fine_points)
-    check_batch(plants.size, n_steps, int(substeps), m, duration, (noise is not None, torque_from is not None, record))
+    check_batch(plants.size, n_steps, substeps, m, duration, (noise is not None, torque_from is not None, record))
     bound = _max_error(max_error, 4)[:, None]
     n = n_steps + 1
     b = plants.size

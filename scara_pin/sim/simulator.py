@@ -73,7 +73,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._validation import as_array, as_vector, is_finite_vector, real_array, real_scalar
+from .._validation import as_array, as_vector, integer_at_least, is_finite_vector, real_array, real_scalar
 from ..control.controller import Controller, ReferencePoint
 from ..control.references import TabulatedReference, as_reference_point, reference_function
 from ..exceptions import InvalidInputError, RunLimitError, ShapeError, SimulationDivergedError
@@ -196,9 +196,7 @@ def simulate(
     nq, nv = model.nq, model.nv
     dt = _positive("dt", dt, "a finite number > 0 [s]")
     n_steps = _ticks(duration, dt)
-    if not (isinstance(substeps, int | np.integer) and not isinstance(substeps, bool) and substeps >= 1):
-        raise InvalidInputError("substeps", substeps, "an integer ≥ 1")
-    substeps = int(substeps)
+    substeps = integer_at_least("substeps", substeps, 1)
     user_meta = {} if meta is None else check_meta(meta)
     if not isinstance(joint_limits, JointLimits):
         raise InvalidInputError("joint_limits", joint_limits, "a JointLimits (RAISE, HARD_STOP or IGNORE)")
