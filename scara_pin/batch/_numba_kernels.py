@@ -215,6 +215,8 @@ def run(
     tau_out,
     last_out,
     implicit_address,
+    accel,
+    law_address,
 ):
     theta, fv_all, fc_all = plants
     qr, vr, ar = refs
@@ -227,6 +229,8 @@ def run(
     tsm_arrays, tsm_scalars, implicit = tsm
     noise, limit, settle_tol, first, noisy = options
     lam, alpha, kd, kl, mask, _ = tsm_arrays
+    law_params, law_state0 = accel  # an acceleration-form law's (k, 4) parameters and (ns, 4) initial state
+    kp_rows, ns_rows = law_params.shape[0], law_state0.shape[0]
     _, itk, itkl, imask, idt, ir, itrho, itol, iterations, has_kl = implicit
     n, nw = qr.shape[0], fine_lo.shape[0]
     h = dt / substeps
@@ -245,6 +249,7 @@ def run(
         cont, tick, jmax = np.full(nw, -np.inf), np.full(nw, -np.inf), np.zeros(4)
         code, when, joint = 0, math.nan, -1
         w0, w1, w2, w3, w4 = implicit_workspace(4, 11)  # the plant's own (its last σ in w0[20])
+        law_state, vm = law_state0.copy(), np.empty(4)
         for k in range(n):
             t = dt * k
             for j in range(4):
@@ -255,7 +260,9 @@ def run(
                 break
             for c in range(8):  # what the law measures
                 xm[c] = x[c] + noise[b, k, c] if noisy else x[c]
-            if law != 0:  # TSM on θ0, ATSM on θ̂ (then its update, control.laws.atsm), ITSM: one inlined copy
+            if (
+                law != 0 and law != 4
+            ):  # TSM on θ0, ATSM on θ̂ (then its update, control.laws.atsm), ITSM: one inlined copy
                 arrays = (lam, alpha, kd, kl, mask, th_hat)
                 tsm_torque(xm, qr[k], vr[k], ar[k], arrays, tsm_scalars, y, sv, v_r, a_r, yts, qe, tau)
                 if law == 3:
@@ -266,10 +273,17 @@ def run(
                     if call_c(implicit_address, step + (iterations, has_kl, tau, w0, w1, w2, w3, w4)) == 0:
                         code, when, joint = 5, t, -1
                         break
-            else:
-                for j in range(4):
-                    qe[j] = qr[k, j] - xm[j]  # e = q_d − q
-                ctc.command(qe, xm[4:], vr[k], ar[k], kp, kv, ki, integral, dt, integrates, diagonal, acmd)
+            else:  # CTC (inlined) or an acceleration-form law (its C step): a, then τ = M̂ a + Ĉ q̇ + Ĝ
+                if law == 4:
+                    for j in range(4):
+                        qe[j] = xm[j] - qr[k, j]  # e = q − q_d
+                        vm[j] = xm[4 + j]
+                    step = (qe, vm, vr[k], ar[k], law_params, law_state, dt, 4, kp_rows, ns_rows, acmd)
+                    call_c(law_address, step)
+                else:
+                    for j in range(4):
+                        qe[j] = qr[k, j] - xm[j]  # e = q_d − q
+                    ctc.command(qe, xm[4:], vr[k], ar[k], kp, kv, ki, integral, dt, integrates, diagonal, acmd)
                 mm = inverse(xm[:4], xm[4:], th0, tau)
                 tau[0] += mm[0] * acmd[0] + mm[1] * acmd[1] + mm[2] * acmd[2]
                 tau[1] += mm[1] * acmd[0] + mm[3] * acmd[1] + mm[4] * acmd[2]

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..control import registry
+from ..control.acceleration import AccelerationLaw
 from ..control.adaptive_sliding import AdaptiveTerminalSlidingController
 from ..control.computed_torque import ComputedTorqueController
 from ..control.implicit_sliding import ImplicitTerminalSlidingController
@@ -197,6 +198,61 @@ class BatchedTerminalSliding:
         return tau, y
 
 
+class BatchedAccelerationLaw:
+    """An acceleration-form law (:class:`~scara_pin.control.acceleration.AccelerationLaw`) for B plants.
+
+    The law's own compiled step (its ``STEP``) runs plant by plant on (B, 4) rows and a (B, ns, 4)
+    state, τ = M̂ a + Ĉ q̇ + Ĝ in the batch's closed form on θ̂ = θ(nominal); the compiled kernel
+    calls the same step through its C function (``c_address``).
+
+    Args:
+        controller: the single-run law whose nominal robot, period, parameters and initial state are used.
+
+    Attributes:
+        name: the controller's name; ``params`` (k, 4), ``state0`` (ns, 4): the law's arrays;
+        ``sliding_variable``: the last s, (4, B), for a sliding law.
+    """
+
+    #: The compiled kernel's number for this form (:mod:`scara_pin.batch.numba_engine`).
+    KERNEL_LAW = 4
+
+    def __init__(self, controller: AccelerationLaw) -> None:
+        self.name = controller.name
+        self.theta0 = nominal_theta(controller.robot)
+        self.dt = controller.dt
+        self.params = np.ascontiguousarray(controller.params)
+        self.state0 = np.ascontiguousarray(controller._state0)
+        self.law_type = type(controller)
+        self._step = self.law_type.STEP
+        self.sliding = self.law_type.SLIDING
+        self._state = None
+        self.sliding_variable = None
+
+    def compiled(self) -> bool:
+        """Whether the compiled kernel runs this law: every acceleration-form law (by its C step)."""
+        return True
+
+    def c_address(self) -> int:
+        """The address of the law's C step (built once a process)."""
+        return self.law_type.c_address()
+
+    def reset(self, batch: int) -> None:
+        """The initial state for ``batch`` plants, (B, ns, 4)."""
+        self._state = np.ascontiguousarray(np.broadcast_to(self.state0, (batch, *self.state0.shape)).copy())
+        self.sliding_variable = np.zeros((4, batch)) if self.sliding else None
+
+    def torque(self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> np.ndarray:
+        """τ (4, B) [N·m | N] at measured q, q̇ (4, B), the reference (4, 1) or (4, B): the law's a, then the model."""
+        b = q.shape[1]
+        a_cmd = np.empty((b, 4))
+        e, vv, vd, ad = rows(q - q_d, b), rows(v, b), rows(v_d, b), rows(a_d, b)
+        for k in range(b):
+            self._step(e[k], vv[k], vd[k], ad[k], self.params, self._state[k], self.dt, a_cmd[k])
+        if self.sliding:
+            self.sliding_variable = np.ascontiguousarray(self._state[:, 0, :].T)
+        return inverse_dynamics(q, v, np.ascontiguousarray(a_cmd.T), self.theta0)
+
+
 def _implicit(controller: ImplicitTerminalSlidingController) -> BatchedImplicitSliding:
     return BatchedImplicitSliding(controller, BatchedTerminalSliding(controller._surface))  # ρ = 0 there
 
@@ -208,13 +264,25 @@ def _adaptive(controller: AdaptiveTerminalSlidingController) -> BatchedAdaptiveS
 #: The batch forms of the registry's laws (:attr:`scara_pin.control.registry.Law.batch`): the
 #: key a law names → the batched law built from one of its single-run controllers.
 BATCH_FORMS: Mapping[str, Callable[[Any], object]] = MappingProxyType(
-    {"ctc": BatchedComputedTorque, "tsm": BatchedTerminalSliding, "itsm": _implicit, "atsm": _adaptive}
+    {
+        "ctc": BatchedComputedTorque,
+        "tsm": BatchedTerminalSliding,
+        "itsm": _implicit,
+        "atsm": _adaptive,
+        "acceleration": BatchedAccelerationLaw,
+    }
 )
 
 
 def batched_controller(
     controller: object,
-) -> BatchedComputedTorque | BatchedTerminalSliding | BatchedImplicitSliding | BatchedAdaptiveSliding:
+) -> (
+    BatchedComputedTorque
+    | BatchedTerminalSliding
+    | BatchedImplicitSliding
+    | BatchedAdaptiveSliding
+    | BatchedAccelerationLaw
+):
     """The batched form of a single-run controller, found through its registered law (module docstring).
 
     Raises:

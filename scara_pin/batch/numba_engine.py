@@ -103,8 +103,27 @@ def implicit_address() -> int:
     return int(step.implicit_c.address)
 
 
-def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, adaptation, extras, b) -> tuple:  # noqa: ANN001
-    """Run the compiled kernel, CTC, TSM, ITSM or ATSM by ``ints[4]`` = 0, 1, 2, 3 (arguments prepared by :func:`run`).
+def run_kernel(
+    plants: tuple,
+    x0: np.ndarray,
+    refs: tuple,
+    fine: tuple,
+    gains: tuple,
+    geometry: tuple,
+    spans: tuple,
+    hermite: tuple,
+    ints: tuple,
+    dt: float,
+    tsm: tuple,
+    adaptation: tuple,
+    extras: tuple,
+    b: int,
+    law_step: tuple | None = None,
+) -> tuple:
+    """Run the compiled kernel, CTC, TSM, ITSM, ATSM or an acceleration-form law by ``ints[4]`` = 0 … 4.
+
+    Arguments prepared by :func:`run`; ``law_step``: ((parameters (k, 4), initial state (ns, 4)),
+    the C step's address) of an acceleration-form law, None for the others.
 
     Returns (continuous (W, B) [m], ticks (W, B) [m], max joint error (4, B) [rad | m], final
     state (8, B), divergence time (B,) [s], codes (2, B): reason index of :data:`REASONS`, joint,
@@ -113,6 +132,7 @@ def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt
     """
     kernels = _kernels()
     address = implicit_address() if ints[4] == 2 else 0
+    accel, law_address = law_step or ((np.zeros((1, 4)), np.zeros((1, 4))), 0)
     nw = len(spans[0])
     noise, first, tolerance, limit = extras
     n = len(refs[0])
@@ -131,12 +151,12 @@ def run_kernel(plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt
     adaptive = ints[4] == 3
     theta_out = np.empty((11, b if adaptive else 1))
     args = (plants, x0, refs, fine, gains, geometry, spans, hermite, ints, dt, tsm, adaptation, options)
-    kernels.run(*args, *out, codes, theta_out, taus, last, address)
+    kernels.run(*args, *out, codes, theta_out, taus, last, address, accel, law_address)
     return (*out, codes, theta_out if adaptive else None, taus if first is not None else None, last)
 
 
-#: The kernel's law numbers (each batched law's ``KERNEL_LAW``).
-CTC_LAW, TSM_LAW, ITSM_LAW, ATSM_LAW = 0, 1, 2, 3
+#: The kernel's law numbers (each batched law's ``KERNEL_LAW``): 4, every acceleration-form law by its C step.
+CTC_LAW, TSM_LAW, ITSM_LAW, ATSM_LAW, ACCELERATION_LAW = 0, 1, 2, 3, 4
 
 
 def check_law(law: object, record: bool) -> None:
@@ -148,7 +168,10 @@ def check_law(law: object, record: bool) -> None:
     if record:
         raise InvalidInputError("record", record, "False with engine='numba' (the numpy engine records)")
     compiled = getattr(law, "compiled", None)
-    if getattr(law, "KERNEL_LAW", None) not in (CTC_LAW, TSM_LAW, ITSM_LAW, ATSM_LAW) or not compiled():
+    if (
+        getattr(law, "KERNEL_LAW", None) not in (CTC_LAW, TSM_LAW, ITSM_LAW, ATSM_LAW, ACCELERATION_LAW)
+        or not compiled()
+    ):
         raise InvalidInputError(
             "engine",
             "numba",
@@ -262,4 +285,5 @@ def run(
         law.kernel_adaptation() if adaptive else (np.zeros(11), np.zeros(11), np.zeros(11)),
         extras,
         plants.size,
+        ((law.params, law.state0), law.c_address()) if code == ACCELERATION_LAW else None,
     )

@@ -4,11 +4,18 @@ Controllers see only their own nominal :class:`~scara_pin.model.Robot` and the m
 never the plant (:mod:`scara_pin.sim`).
 """
 
+from .acceleration import AccelerationLaw, joint_gain
 from .adaptive_sliding import DEFAULT_ADAPTATION_RATE, AdaptiveTerminalSlidingController, scaled_gamma
 from .computed_torque import PAPER_KP, PAPER_KV, ComputedTorqueController
 from .controller import CheckedCall, Controller, ReferencePoint, checked_compute, diagonal_gain, odd_power
 from .implicit_sliding import ImplicitTerminalSlidingController
 from .implicit_step import ImplicitStep, implicit_sliding_step
+from .laws.dob import DisturbanceObserverController
+from .laws.gao import GaoReachingController
+from .laws.ismc import IntegralSlidingController
+from .laws.nftsm import NonsingularFastTerminalController
+from .laws.smc import SlidingModeController
+from .laws.sta import SuperTwistingController
 from .paths import PAPER_CIRCLE, PAPER_HOLD, PAPER_POLYLINE, WORKSPACE_CENTRE, Circle, Hold, Polyline, TaskPath
 from .references import JointReference, JointSine, TabulatedReference, hold, joint_reference
 from .registry import Entry, Law, build, catalogue, entry, law_of, register
@@ -24,6 +31,14 @@ from .terminal_sliding import (
 )
 
 __all__ = [
+    "AccelerationLaw",
+    "DisturbanceObserverController",
+    "GaoReachingController",
+    "IntegralSlidingController",
+    "NonsingularFastTerminalController",
+    "SlidingModeController",
+    "SuperTwistingController",
+    "joint_gain",
     "Entry",
     "Law",
     "build",

@@ -34,6 +34,16 @@ from .registry import Law, StateLaw, register
 PAPER_KP = (125000.0, 140000.0, 150000.0, 120000.0)
 #: Table 2 of the paper: the derivative gain K_v per joint [1/s].
 PAPER_KV = (250.0, 200.0, 1000.0, 700.0)
+#: CTC-I's integral gain K_i per joint [1/s³]: s³ + K_v s² + K_p s + K_i is Hurwitz with the paper's
+#: K_p, K_v on every joint (K_v K_p ≥ 2.8e7 > K_i); "Robust for real" tunes it.
+CTC_I_KI = 2e6
+
+
+def default_gains(nv: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(K_p, K_v) for nv joints: the paper's Table 2 on a 4-joint SCARA, its joint 1's on every joint otherwise."""
+    if nv == len(PAPER_KP):
+        return PAPER_KP, PAPER_KV
+    return (PAPER_KP[0],) * nv, (PAPER_KV[0],) * nv
 
 
 class ComputedTorqueController(CheckedCall):
@@ -110,9 +120,18 @@ def linearisation(controller: ComputedTorqueController, nominal: Robot) -> tuple
 
 
 def _ctc(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    kp, kv = default_gains(nominal_robot(nominal).nv)
+    options.setdefault("kp", kp)
+    options.setdefault("kv", kv)
     return ComputedTorqueController(nominal, dt=dt, **options)
+
+
+def _ctc_i(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
+    options.setdefault("ki", CTC_I_KI)
+    return _ctc(nominal, dt=dt, **options)
 
 
 #: Computed torque control in the registry: the batch engines' form "ctc".
 LAW = Law(family="CTC", controller_type=ComputedTorqueController, batch="ctc", linearise=linearisation)
 register("CTC", _ctc, law=LAW, summary="computed torque control (the paper's Table 2 gains)")
+register("CTC-I", _ctc_i, law=LAW, summary="computed torque control with integral action (the deployed baseline)")

@@ -65,7 +65,9 @@ class Law:
             controller's exact type (a subclass is another law until it is registered).
         batch: the batch engines' form of the law, a key of
             :data:`scara_pin.batch.control.BATCH_FORMS` (``"ctc"``, ``"tsm"``,
-            ``"itsm"``, ``"atsm"``), or None: the law runs in ``simulate`` only.
+            ``"itsm"``, ``"atsm"``, ``"acceleration"``: any subclass of
+            :class:`~scara_pin.control.acceleration.AccelerationLaw`, a user's own included), or
+            None: the law runs in ``simulate`` only.
         linearise: :data:`Linearisation`, or None: the law declares no linearisation (the
             sampled-loop analyses then say so).
         adapts: the controller estimates parameters on line (``theta_hat``, ``references``):

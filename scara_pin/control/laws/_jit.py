@@ -1,4 +1,4 @@
-"""The two compilations of a law's arithmetic: one source, two executors (no numba import here).
+"""The two compilations of a law's arithmetic: one source, two executors (numba's options in one place).
 
 A law's per-tick arithmetic is written once, as plain Python functions on float64 arrays
 (loops over the joints and the parameters, generic in nv and in the parameter count m), and
@@ -15,6 +15,15 @@ compiled twice by numba:
 
 So the two executors run the same formulas in the same order and may differ only by the
 kernel's FMA roundings, as they did before the laws were shared.
+
+The acceleration-form laws (:mod:`scara_pin.control.acceleration`: a law that gives the
+nominal loop's acceleration a, the executor's model turning it into τ = M̂ a + Ĉ q̇ + Ĝ) are
+small loops over the joints and are compiled differently: :func:`small` (no cache, ≈ 0.3 s
+a law in each process, so an edited law is never stale) for the single run, and
+:func:`c_step`, a C function around that same compilation, which the kernel calls by address
+(``_numba_ccall``). The kernel therefore compiles once for every such law, a user's own
+included, and a law costs its own fraction of a second; the two executors run the law's
+bits identically (no fast-math on either side).
 """
 
 from __future__ import annotations
@@ -48,6 +57,36 @@ def exact(fn: Callable) -> Callable:
 def inline(fn: Callable) -> Callable:
     """``fn`` compiled for inlining into the batch kernel (module docstring)."""
     return nb.njit(inline="always", error_model="numpy")(fn)
+
+
+def small(fn: Callable) -> Callable:
+    """``fn`` compiled for a small law's single run and its C step: no cache, no fast-math (module docstring)."""
+    return nb.njit(error_model="numpy")(fn)
+
+
+#: The C signature of an acceleration-form law's step (:func:`c_step`): the pointers to e = q − q_d,
+#: q̇, q̇_d, q̈_d (n,), the parameters (k, n), the state (ns, n); T [s]; n, k, ns; the pointer to a (n,).
+_PTR = nb.types.CPointer(nb.types.float64)
+STEP_SIGNATURE = nb.types.int64(*(_PTR,) * 6, nb.types.float64, *(nb.types.int64,) * 3, _PTR)
+
+
+def c_step(step: Callable) -> object:
+    """A numba ``cfunc`` that runs the compiled ``step(e, v, vd, ad, params, state, dt, out)`` on pointers.
+
+    ``step`` is a law's :func:`small` compilation, called as it is (the same machine code as the
+    single run's); the cfunc returns 1. Compiled in each process that asks (≈ 0.5 s), not cached:
+    a closure's cache key would hold the dispatcher, which numba pickles with a fresh identity each
+    process, so the entry would never be found again.
+    """
+
+    def c_law(pe, pv, pvd, pad, pp, ps, dt, n, k, ns, pout):  # noqa: ANN001, ANN202
+        step(
+            nb.carray(pe, n), nb.carray(pv, n), nb.carray(pvd, n), nb.carray(pad, n),
+            nb.carray(pp, (k, n)), nb.carray(ps, (ns, n)), dt, nb.carray(pout, n),
+        )  # fmt: skip
+        return 1
+
+    return nb.cfunc(STEP_SIGNATURE, error_model="numpy")(c_law)
 
 
 def digest(sources: Iterable[Path], extra: object = ()) -> str:
@@ -90,6 +129,13 @@ def refresh_cache(dispatcher: object, stamp_name: str, pattern: str, sources_dig
     _refreshed.add((where, stamp_name))
 
 
+#: The law modules whose functions numba caches on disk (:func:`exact`, :func:`inline`, the
+#: implicit step) and the kernel inlines: what a cached law function may depend on. The
+#: acceleration-form laws' modules are not here: they are compiled in each process, never cached.
+CACHED = ("_jit.py", "_newton.py", "atsm.py", "ctc.py", "implicit.py", "tsm.py")
+
+
 def sources() -> list[Path]:
-    """The law modules' files, sorted: what every compiled law function may depend on."""
-    return sorted(Path(__file__).parent.glob("*.py"))
+    """The cached law modules' files (:data:`CACHED`), sorted: what every cached law function may depend on."""
+    here = Path(__file__).parent
+    return [here / name for name in CACHED]
