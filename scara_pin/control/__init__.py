@@ -13,6 +13,7 @@ from .implicit_step import ImplicitStep, implicit_sliding_step
 from .laws.dob import DisturbanceObserverController
 from .laws.gao import GaoReachingController
 from .laws.ismc import IntegralSlidingController
+from .laws.itsm_i import IntegralTerminalController
 from .laws.nftsm import NonsingularFastTerminalController
 from .laws.smc import SlidingModeController
 from .laws.sta import SuperTwistingController
@@ -35,6 +36,7 @@ __all__ = [
     "DisturbanceObserverController",
     "GaoReachingController",
     "IntegralSlidingController",
+    "IntegralTerminalController",
     "NonsingularFastTerminalController",
     "SlidingModeController",
     "SuperTwistingController",

@@ -61,6 +61,7 @@ such a last-bit difference into their printed digits (docs/controllers.md, "Cost
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 
 import numpy as np
@@ -72,8 +73,9 @@ from ..exceptions import GainError, NonFiniteError, NotAScaraError
 from ..model import scara_regressor
 from ..model.dynamics import reference_torque
 from ..model.parameters import D2, D3
+from ..model.reduction import base_regressor_function
 from ..model.robot import Robot, as_robot
-from ..model.scara import scara_geometry
+from ..model.scara import load_scara, scara_geometry
 from ..model.scara_regressor import COLUMNS
 from .controller import (
     CheckedCall,
@@ -407,13 +409,57 @@ def closed_form(robot: Robot) -> tuple[RegressorFn | None, np.ndarray | None]:
     return scara_regressor.regressor, scara_regressor.theta(robot.parameters)
 
 
+def _inertia_scale(robot: Robot) -> np.ndarray:
+    """The ratios diag M̂(q₀) / M̂₁₁ of the SCARA at q₀ (nv,): the paper's joint-1 torque gain carried to each joint.
+
+    q₀ the robot's neutral configuration; the SCARA's M̂₁₁ at its own, from :func:`load_scara`
+    (its closed form's M₁₁ = ZZ1R + ZZ2R + ZZ3R + 2 d2 MX2R + …, about 0.49 kg·m²): a joint of
+    the other robot with a tenth of that inertia gets a tenth of K, so the reaching law's
+    acceleration K/M is the paper's.
+    """
+    m = pin.crba(robot.model, robot.data, pin.neutral(robot.model))
+    return np.ascontiguousarray(np.diag(m) / _scara_m11())
+
+
+@functools.cache
+def _scara_m11() -> float:
+    scara = load_scara()
+    return float(pin.crba(scara.model, scara.data, pin.neutral(scara.model))[0, 0])
+
+
+#: The per-joint gains of the TSM family whose defaults are the SCARA's four joints' values.
+JOINT_GAINS = ("k", "lam", "k_linear")
+
+
 def with_closed_form(robot: Robot, options: dict[str, object]) -> dict[str, object]:
-    """``options`` with the closed form's ``regressor`` and ``theta0`` (:func:`closed_form`) unless given."""
+    """``options`` completed for ``robot``: its regressor and θ0, and gains sized to its joints.
+
+    * The paper's SCARA: the closed form's ``regressor`` and ``theta0`` (:func:`closed_form`).
+    * Any other robot: Pinocchio's Slotine–Li base regressor and base parameters
+      (:func:`scara_pin.model.reduction.base_regressor_function`: the standard regressor reduced
+      to the robot's base parameters by pivoted QR), so the robust term runs there too; a
+      per-joint gain given for four joints (the paper's defaults, :data:`JOINT_GAINS`) becomes
+      its joint 1's value on every joint, a torque gain (K, K_l) scaled by the robot's inertia
+      (:func:`_inertia_scale`), and SCARA column names (``robust_columns``) are
+      dropped: the robust term then spans every base column (docs/sliding_laws.md).
+
+    A ``regressor`` or ``theta0`` in ``options`` is kept as given.
+    """
     as_robot("robot", robot)
     if "regressor" in options or "theta0" in options:
         return options
     y, th = closed_form(robot)
-    return options if y is None else {"regressor": y, "theta0": th, **options}
+    if y is not None:
+        return {"regressor": y, "theta0": th, **options}
+    out = {"k": PAPER_K, "lam": PAPER_LAMBDA, **options}
+    scale = _inertia_scale(robot)
+    for name in JOINT_GAINS:
+        value = out.get(name)
+        if isinstance(value, tuple | list) and len(value) == 4 and robot.nv != 4:
+            out[name] = float(value[0]) * (1.0 if name == "lam" else scale)
+    out.pop("robust_columns", None)
+    regressor, theta0 = base_regressor_function(robot)
+    return {"regressor": regressor, "theta0": theta0, **out}
 
 
 def linearisation(controller: TerminalSlidingController, nominal: Robot) -> tuple[StateLaw | None, str]:

@@ -44,7 +44,7 @@ from ..control.terminal_sliding import LAW as TSM_LAW
 from ..exceptions import InvalidInputError
 from ..model import scara_regressor as sr
 from ..model.robot import Robot, as_robot
-from ..model.scara import load_scara
+from ..model.scara import load_scara, scara_geometry
 from ..model.scara_ik import inverse_kinematics
 from ..sim.disturbances import PositionKick
 from ..sim.metrics import corner_error, peak_to_peak_joint_error, stationary_error, transient_error
@@ -276,7 +276,11 @@ def make_controller(nominal: Robot, scenario: Scenario, plant: Robot | None = No
 
 
 def _tsm_printed(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:  # noqa: ARG001 (no period)
-    """TSM on the paper's Eq. (15) as printed and its θ (:mod:`scara_pin.study.eq15`): the erratum's effect."""
+    """TSM on the paper's Eq. (15) as printed and its θ (:mod:`scara_pin.study.eq15`): the erratum's effect.
+
+    The SCARA's own equation: another robot is refused (NotAScaraError naming ``robot``).
+    """
+    scara_geometry(nominal)
     printed = {"regressor": eq15.regressor_as_printed, "theta0": eq15.theta_as_printed(nominal.parameters)}
     return TerminalSlidingController(nominal, **{**printed, **options})
 

@@ -46,7 +46,7 @@ from .smc import discretisation_number
 
 DISCRETISATIONS = ("explicit", "implicit")
 #: Default gains (docs/sliding_laws.md): k₁, k₂, γ₁, γ₂, K.
-DEFAULT_K1, DEFAULT_K2, DEFAULT_G1, DEFAULT_G2, DEFAULT_K = 1.0, 2e-3, 2.0, 1.5, 20.0
+DEFAULT_K1, DEFAULT_K2, DEFAULT_G1, DEFAULT_G2, DEFAULT_K = 1.0, 2e-3, 2.0, 1.5, 200.0
 #: The implicit selection's Newton iterations at most (it converges in a few).
 ITERATIONS = 60
 
