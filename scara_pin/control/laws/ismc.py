@@ -37,8 +37,9 @@ from .setvalued import selection, sign
 from .smc import discretisation_number
 
 DISCRETISATIONS = ("explicit", "implicit")
-#: Default nominal gains K_p [1/s²], K_v [1/s] (critically damped at 200 rad/s) and K [rad/s² | m/s²].
-DEFAULT_KP, DEFAULT_KV, DEFAULT_K = 40000.0, 400.0, 20.0
+#: Default nominal gains K_p [1/s²], K_v [1/s] (critically damped at 200 rad/s) and K [rad/s² | m/s²]
+#: (above the 0.5 kg payload's δ on joint 4: with K = 20 the payload plant kept 3.5e-4 m).
+DEFAULT_KP, DEFAULT_KV, DEFAULT_K = 40000.0, 400.0, 100.0
 
 
 def _step(e, v, vd, ad, params, state, dt, a):

@@ -17,7 +17,7 @@ each joint's sliding variable obeys ṡ = −g ζ + …, so the tick's step is, 
   implicitly too leaves ζ the same (s_{k+1} (1 + T h) = s_k − T g ζ has the same sign as
   s_k − T g ζ), so :func:`landing` gives s_{k+1} for both.
 
-The implicit TSM of the paper's surface (:mod:`.implicit`) solves the coupled problem of the
+The implicit TSM of the paper's surface (:mod:`scara_pin.control.laws.implicit`) solves the coupled problem of the
 regressor's robust term with Newton's method; here the nominal model decouples the joints
 and the solve is this closed form. :func:`selection` is written once and called by every
 implicit acceleration-form law (``SMC-implicit``, ``NFTSM-implicit``, ``ISMC-implicit``,
