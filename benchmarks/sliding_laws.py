@@ -49,6 +49,7 @@ ORDER = (
 
 def setups(nominal: sp.Robot) -> dict[str, tuple[Scenario, sp.Robot | None]]:
     """The four plants of the table: (scenario, plant or None for the scenario's own)."""
+    payload = scara_plant(nominal, payload=Payload(mass=0.5))
     return {
         "nominal": (Scenario(experiment="circle", controller="CTC"), None),
         "+35 %": (Scenario(experiment="uncertainty", controller="CTC", plant_fractions=PLUS_35), None),
@@ -56,7 +57,7 @@ def setups(nominal: sp.Robot) -> dict[str, tuple[Scenario, sp.Robot | None]]:
             Scenario(experiment="uncertainty", variant="-35%", controller="CTC", plant_fractions=MINUS_35),
             None,
         ),
-        "payload 0.5 kg": (Scenario(experiment="circle", controller="CTC"), scara_plant(nominal, payload=Payload(mass=0.5))),
+        "payload 0.5 kg": (Scenario(experiment="circle", controller="CTC"), payload),
     }  # fmt: skip
 
 
