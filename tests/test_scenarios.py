@@ -50,7 +50,7 @@ def test_paper_scenarios_use_no_string_sentinels():
         (dict(duration=0.0), r"^duration: expected a finite time > 0 \[s\]"),
         (dict(dt=math.nan), r"^dt: expected a finite time > 0 \[s\]"),
         (dict(experiment="spiral"), r"^experiment: expected one of"),
-        (dict(controller="PID"), r"^controller: expected one of the registered laws \[.*'CTC', 'GFTSM', "),
+        (dict(controller="PID"), r"^controller: expected one of the registered laws \[.*'CTC', .*'GFTSM', "),
     ],
 )
 def test_bad_scenarios_are_refused(changes, message):

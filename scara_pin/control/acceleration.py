@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike
 from .._validation import real_array, real_scalar
 from ..exceptions import GainError, InvalidInputError
 from ..model.dynamics import rnea
-from ..model.robot import Robot
+from ..model.robot import Robot, as_robot
 from .controller import CheckedCall, ReferencePoint, memoryless, nominal_robot
 from .laws import _jit
 from .registry import StateLaw
@@ -156,7 +156,7 @@ class AccelerationLaw(CheckedCall):
 
 def memoryless_linearisation(controller: AccelerationLaw, nominal: Robot) -> tuple[StateLaw, str]:
     """A law whose state is only its sliding variable: the map (q, q̇) → τ after a reset (smooth at s = 0)."""
-    nominal_robot(nominal)
+    as_robot("nominal", nominal)
     return memoryless(controller), "the controller's own law (no state beyond s)"
 
 
@@ -164,7 +164,7 @@ def no_linearisation(reason: str) -> object:
     """A :data:`~scara_pin.control.registry.Linearisation` that says why the law has none."""
 
     def linearise(controller: AccelerationLaw, nominal: Robot) -> tuple[None, str]:
-        nominal_robot(nominal)
+        as_robot("nominal", nominal)
         return None, reason
 
     return linearise
