@@ -6,12 +6,13 @@ Subcommands:
     check-regressor  the regressor cross-validation as a PASS/FAIL table (--json)
     urdf        regenerate (or --check) urdf/scara.urdf from the parameters
     robustness  a Monte Carlo study of many plants on Dask, Parquet results, resumable
+    tune        the fair tuning of a law (or --all) by CMA-ES on training plants, JSON records
     verify      check an output directory against its manifest (exit 1 if not complete and intact)
     view        the robot in meshcat: a live viewer (prints its URL), or --html FILE
 
 One module a command group, each adding its parser and delegating to the library:
 :mod:`~scara_pin.cli.robot` (summary, urdf), :mod:`~scara_pin.cli.reproduce`,
-:mod:`~scara_pin.cli.robustness`, :mod:`~scara_pin.cli.checks` (verify, check-regressor) and
+:mod:`~scara_pin.cli.robustness`, :mod:`~scara_pin.cli.tune`, :mod:`~scara_pin.cli.checks` (verify, check-regressor) and
 :mod:`~scara_pin.cli.view`.
 
 Errors are one line on stderr, never a traceback: an argument error (argparse's, without its
@@ -33,7 +34,7 @@ import sys
 from collections.abc import Sequence
 
 from .. import __version__
-from . import checks, reproduce, robot, robustness, view
+from . import checks, reproduce, robot, robustness, tune, view
 from ._common import Parser, one_line, os_error
 
 
@@ -47,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     robot.add_laws(sub)
     reproduce.add_reproduce(sub)
     robustness.add_robustness(sub)
+    tune.add_tune(sub)
     checks.add_verify(sub)
     view.add_view(sub)
     checks.add_check_regressor(sub)

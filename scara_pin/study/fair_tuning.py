@@ -293,8 +293,11 @@ def tune(
     Raises:
         InvalidInputError: an unknown name (the tunable ones listed), a budget ≤ 0.
     """
-    entry = registry.entry(name)
-    space = SPACES.get(entry.name)
+    try:
+        entry = registry.entry(name)
+    except InvalidInputError:
+        entry = None
+    space = None if entry is None else SPACES.get(entry.name)
     if space is None:
         raise InvalidInputError("name", name, f"a tunable law, one of {sorted(SPACES)}")
     trials = integer_at_least("trials", trials, 1, "a tuning budget of at least one trial")
