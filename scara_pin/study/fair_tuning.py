@@ -157,13 +157,25 @@ SPACES: Mapping[str, Space] = MappingProxyType(
 
 @dataclass
 class TrainingSet:
-    """The training plants and the two paths' tabulated references, built once for a tuning."""
+    """The training plants and the two paths' tabulated references, built once for a tuning (:func:`training_set`).
+
+    Attributes:
+        nominal: the controllers' nominal SCARA; ``plants``: the training plants.
+        paths: each path's tabulated reference, initial state, period, duration and windows.
+        ctc_tv: the paper's CTC's 99th-percentile torque TV on each path [N·m].
+        limits: the drives' effort limits (4,) [N·m | N].
+    """
 
     nominal: Robot
     plants: BatchPlants
     paths: dict[str, dict[str, object]]
     ctc_tv: dict[str, float]
     limits: np.ndarray
+
+    def __post_init__(self) -> None:
+        as_robot("nominal", self.nominal, "the controllers' nominal SCARA")
+        if not isinstance(self.plants, BatchPlants):
+            raise InvalidInputError("plants", self.plants, "a BatchPlants of the training plants")
 
 
 def training_set(

@@ -309,7 +309,9 @@ def _gathered(
 
     A worker that dies is not seen here: the scheduler runs its tasks again elsewhere. Seen
     here, as :class:`~scara_pin.exceptions.StudyInterruptedError`: the scheduler lost (Dask
-    cancels every future of a client that loses its scheduler), and a task that killed
+    cancels every future of a client that loses its scheduler; or, when the scheduler dies while
+    a result is being fetched, the fetch's connection is reset: ``CommClosedError``, seen twice
+    in 2026-12-22's runs of ``tests/test_study_faults.py`` under load), and a task that killed
     ``allowed-failures`` + 1 workers in turn (Dask's ``KilledWorker``). A task's own exception
     is raised as it is.
     """
@@ -324,6 +326,10 @@ def _gathered(
                 lost = f"Dask cancelled the task of {chunk_name(chunk)} ({reason})"
                 raise stop(lost, address, "find why in the scheduler's logs") from exc
             lost = f"its Dask scheduler {address} went away (Dask: {reason})"
+            remedy = "start a scheduler and its workers again (or run without one, on a LocalCluster)"
+            raise stop(lost, address, remedy) from exc
+        except distributed.comm.CommClosedError as exc:  # the gather's connection reset as the scheduler died
+            lost = f"its Dask scheduler {address} went away while a result was fetched (Dask: {exc})"
             remedy = "start a scheduler and its workers again (or run without one, on a LocalCluster)"
             raise stop(lost, address, remedy) from exc
         except distributed.KilledWorker as exc:
