@@ -27,6 +27,7 @@ from ..exceptions import InvalidInputError
 from ..model.dynamics import rnea
 from ..model.robot import Robot, as_robot
 from .controller import CheckedCall, Controller, ReferencePoint, diagonal_gain, memoryless, nominal_robot
+from .gains import tuned
 from .laws.ctc import command_exact
 from .registry import Law, StateLaw, register
 
@@ -127,7 +128,7 @@ def _ctc(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
 
 
 def _ctc_i(nominal: Robot, *, dt: float = 1e-3, **options: object) -> Controller:
-    options.setdefault("ki", CTC_I_KI)
+    options = {"ki": CTC_I_KI, **tuned("CTC-I"), **options}
     return _ctc(nominal, dt=dt, **options)
 
 

@@ -40,4 +40,31 @@ ITSM_TUNED: Mapping[str, object] = MappingProxyType(
     }
 )
 
-__all__ = ["ITSM_TUNED", "ITSM_TUNED_K_FACTOR", "ITSM_TUNED_LAMBDA_FLOOR", "ROBUST_COLUMNS_NO_GRAVITY"]
+#: The fair tuning's winners (:mod:`scara_pin.study.fair_tuning`, docs/tuning.md): for each tuned
+#: catalogue name its ``overrides`` (the factory's keyword arguments), whether a trial met every
+#: constraint (``feasible``), the training's ``seed``, ``trials`` and ``plants``, the command that
+#: regenerates it, and the objectives of its first trials (``first``), which
+#: ``tests/test_fair_tuning.py`` reruns. Filled from ``scara-pin tune --all`` by hand, never at import.
+TUNED: Mapping[str, Mapping[str, object]] = MappingProxyType({})
+
+
+def tuned(name: str, family: str | None = None) -> dict[str, object]:
+    """The tuned overrides of catalogue name ``name`` (or, when it has none, of ``family``'s tuned name), or {}.
+
+    The explicit twin of an implicit law takes its twin's tuned gains (``family``): the two are one
+    law in two discretisations, compared at the same gains (docs/sliding_laws.md).
+    """
+    for key in (name, family):
+        if key is not None and key in TUNED:
+            return dict(TUNED[key]["overrides"])
+    return {}
+
+
+__all__ = [
+    "ITSM_TUNED",
+    "ITSM_TUNED_K_FACTOR",
+    "ITSM_TUNED_LAMBDA_FLOOR",
+    "ROBUST_COLUMNS_NO_GRAVITY",
+    "TUNED",
+    "tuned",
+]

@@ -336,7 +336,12 @@ def tune(
     feasible = [t for t in record if t["penalty"] == 0 and math.isfinite(t["objective"])]
     pool = feasible or [t for t in record if math.isfinite(t["objective"])] or record
     best = min(pool, key=lambda t: (t["penalty"], t["objective"]))
-    budget = {"trials": trials, "plants": training.plants.size, "paths": list(training.paths)}
+    budget = {
+        "trials": trials,
+        "plants": training.plants.size,
+        "paths": list(training.paths),
+        "ctc_tv": training.ctc_tv,
+    }
     return TuningResult(entry.name, best["overrides"], bool(feasible), record, int(seed), budget,
                         time.perf_counter() - start)  # fmt: skip
 

@@ -28,6 +28,7 @@ from ...exceptions import GainError
 from ...model.robot import Robot
 from ..acceleration import AccelerationLaw, joint_gain, no_linearisation, sampling_period
 from ..controller import nominal_robot
+from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .setvalued import sign
@@ -95,7 +96,7 @@ LAW = Law(
 
 
 def _gao(nominal: Robot, *, dt: float = 1e-3, **options: object) -> GaoReachingController:
-    return GaoReachingController(nominal, dt=dt, **options)
+    return GaoReachingController(nominal, dt=dt, **{**tuned("GAO"), **options})
 
 
 register("GAO", _gao, law=LAW, summary="Gao's discrete-time reaching law")

@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 from ...model.robot import Robot
 from ..acceleration import AccelerationLaw, joint_gain, no_linearisation
 from ..controller import exponent, nominal_robot
+from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .nftsm import sig
@@ -106,7 +107,7 @@ LAW = Law(
 
 
 def _itsm_i(nominal: Robot, *, dt: float = 1e-3, **options: object) -> IntegralTerminalController:
-    return IntegralTerminalController(nominal, dt=dt, **options)
+    return IntegralTerminalController(nominal, dt=dt, **{**tuned("ITSM-I"), **options})
 
 
 register("ITSM-I", _itsm_i, law=LAW, summary="integral terminal sliding surface, implicit switching (chatter-free)")

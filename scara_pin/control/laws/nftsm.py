@@ -39,6 +39,7 @@ from ...exceptions import GainError
 from ...model.robot import Robot
 from ..acceleration import AccelerationLaw, joint_gain, no_linearisation
 from ..controller import exponent, nominal_robot
+from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .setvalued import sign
@@ -162,13 +163,26 @@ LAW = Law(
 )
 
 
-def _factory(discretisation: str) -> object:
+def _factory(name: str, discretisation: str, twin: str | None = None) -> object:
+    """The factory of catalogue name ``name``: the tuned set (its own, or its implicit twin's) under the overrides."""
+
     def build(nominal: Robot, *, dt: float = 1e-3, **options: object) -> NonsingularFastTerminalController:
+        options = {**tuned(name, twin), **options}
         options.setdefault("discretisation", discretisation)
         return NonsingularFastTerminalController(nominal, dt=dt, **options)
 
     return build
 
 
-register("NFTSM", _factory("explicit"), law=LAW, summary="nonsingular fast TSM, sign(s) sampled (Yang & Yang)")
-register("NFTSM-implicit", _factory("implicit"), law=LAW, summary="nonsingular fast TSM, implicit switching")
+register(
+    "NFTSM",
+    _factory("NFTSM", "explicit", "NFTSM-implicit"),
+    law=LAW,
+    summary="nonsingular fast TSM, sign(s) sampled (Yang & Yang)",
+)
+register(
+    "NFTSM-implicit",
+    _factory("NFTSM-implicit", "implicit"),
+    law=LAW,
+    summary="nonsingular fast TSM, implicit switching",
+)

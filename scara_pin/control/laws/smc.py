@@ -29,6 +29,7 @@ from ...exceptions import InvalidInputError
 from ...model.robot import Robot
 from ..acceleration import AccelerationLaw, joint_gain, memoryless_linearisation, no_linearisation
 from ..controller import nominal_robot
+from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .setvalued import landing, saturation, selection, sign
@@ -118,16 +119,32 @@ def _linearise(controller: SlidingModeController, nominal: Robot) -> tuple:
 LAW = Law(family="SMC", controller_type=SlidingModeController, batch="acceleration", linearise=_linearise)
 
 
-def _factory(discretisation: str) -> object:
+def _factory(name: str, discretisation: str, twin: str | None = None) -> object:
+    """The factory of catalogue name ``name``: the tuned set (its own, or its implicit twin's) under the overrides."""
+
     def build(nominal: Robot, *, dt: float = 1e-3, **options: object) -> SlidingModeController:
+        options = {**tuned(name, twin), **options}
         options.setdefault("discretisation", discretisation)
         return SlidingModeController(nominal, dt=dt, **options)
 
     return build
 
 
-register("SMC", _factory("explicit"), law=LAW, summary="sliding mode control, sign(s) sampled (Slotine)")
 register(
-    "SMC-implicit", _factory("implicit"), law=LAW, summary="sliding mode control, implicit switching (Acary, Brogliato)"
+    "SMC",
+    _factory("SMC", "explicit", "SMC-implicit"),
+    law=LAW,
+    summary="sliding mode control, sign(s) sampled (Slotine)",
 )
-register("SMC-BL", _factory("boundary-layer"), law=LAW, summary="sliding mode control with a boundary layer (Slotine)")
+register(
+    "SMC-implicit",
+    _factory("SMC-implicit", "implicit"),
+    law=LAW,
+    summary="sliding mode control, implicit switching (Acary, Brogliato)",
+)
+register(
+    "SMC-BL",
+    _factory("SMC-BL", "boundary-layer"),
+    law=LAW,
+    summary="sliding mode control with a boundary layer (Slotine)",
+)
