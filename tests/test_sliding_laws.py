@@ -414,3 +414,17 @@ def test_a_users_acceleration_law_runs_in_simulate_and_in_the_compiled_engine(sc
     ctc = build("CTC", scara, kp=40000.0, kv=400.0)  # the same law written as CTC: the same motion
     run = simulate(plants[0], ctc, table, duration=ENGINE_DURATION, q0=q0, v0=v0)
     np.testing.assert_allclose(fast.q_final[0], run.q[-1], rtol=0, atol=1e-10)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_levant_rate_is_the_largest_bound_the_gains_cover(seed) -> None:
+    from scara_pin.control.laws.sta import levant_conditions, levant_rate
+
+    rng = np.random.default_rng(seed)
+    for _ in range(50):
+        k1, k2 = 10.0 ** rng.uniform(-1, 4), 10.0 ** rng.uniform(-1, 7)
+        rate = levant_rate(k1, k2)
+        assert 0 < rate < k2
+        levant_conditions(np.array([k1]), np.array([k2]), rate * (1 - 1e-9))  # covered
+        with pytest.raises(GainError):
+            levant_conditions(np.array([k1]), np.array([k2]), rate * (1 + 1e-6))  # not covered

@@ -110,6 +110,17 @@ def levant_conditions(k1: np.ndarray, k2: np.ndarray, rate: float) -> None:
         )
 
 
+def levant_rate(k1: float, k2: float) -> float:
+    """The largest bound L on |δ̇| [rad/s³ | m/s³] that gains k₁, k₂ > 0 cover by Levant's conditions.
+
+    k₁² ≥ 4 L (k₂ + L)/(k₂ − L) is 4 L² + (4 k₂ + k₁²) L − k₁² k₂ ≤ 0, whose positive root is
+    below k₂ (so k₂ > L holds too): L* = (√((4 k₂ + k₁²)² + 16 k₁² k₂) − 4 k₂ − k₁²)/8, computed
+    in the form without cancellation, 2 k₁² k₂ / (√(…) + 4 k₂ + k₁²).
+    """
+    b = 4.0 * k2 + k1 * k1
+    return 2.0 * k1 * k1 * k2 / (math.sqrt(b * b + 16.0 * k1 * k1 * k2) + b)
+
+
 class SuperTwistingController(AccelerationLaw):
     """The super-twisting algorithm on the nominal model (module docstring).
 
