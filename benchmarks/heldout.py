@@ -11,8 +11,8 @@ case on one core). Case i draws, from (S, i) alone:
   and −60° to 60° around it, on the left or the right elbow; a draw the SCARA cannot follow
   (unreachable, or beyond a joint's limits) is drawn again.
 
-Each law (``--laws``, default the recommended sliding law and CTC-I, each with its tuned set
-from :data:`scara_pin.control.gains.TUNED` when it has one) runs the case for 3 s at T = 1 ms
+Each law (``--laws``, default DOB-CTC and CTC-I: no sliding law is recommended yet, docs/tuning.md;
+each with its tuned set from :data:`scara_pin.control.gains.TUNED` when it has one) runs the case for 3 s at T = 1 ms
 (``simulate``, the plant between the ticks). Printed: per case, each law's stationary error
 between the ticks (0.5–3 s, a polyline's corner inside) and its flip rate; then the median,
 99th percentile and worst of each law, how many cases the first law wins, and how many cases
@@ -71,12 +71,12 @@ def draw_path(rng: np.random.Generator, nominal: sp.Robot) -> tuple[object, str,
 
 
 def main() -> None:
-    from scara_pin.control import RECOMMENDED  # noqa: PLC0415
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, required=True, help="the held-out seed (not the tuning's)")
     parser.add_argument("--cases", type=int, default=40, help="cases [40]")
-    parser.add_argument("--laws", default=f"{RECOMMENDED},CTC-I", help="comma-separated names [recommended,CTC-I]")
+    parser.add_argument(
+        "--laws", default="DOB-CTC,CTC-I", help="comma-separated names, the first judged [DOB-CTC,CTC-I]"
+    )
     args = parser.parse_args()
     names = [n.strip() for n in args.laws.split(",") if n.strip()]
     for n in names:
