@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from typing import NoReturn
 
 
@@ -28,6 +29,22 @@ def path_argument(text: str) -> str:
     if not text or "\0" in text:
         raise argparse.ArgumentTypeError(f"expected a path, got {text!r}")
     return text
+
+
+def integer_at_least(low: int, what: str = "") -> Callable[[str], int]:
+    """An argparse ``type``: an integer ≥ ``low`` (``what`` says what it counts, in the message)."""
+    detail = f" ({what})" if what else ""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer ≥ {low}{detail}, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"expected an integer ≥ {low}{detail}, got {text!r}")
+        return value
+
+    return parse
 
 
 def one_line(text: str) -> str:

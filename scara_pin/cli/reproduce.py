@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ._common import path_argument
+from ._common import integer_at_least, path_argument
 
 if TYPE_CHECKING:
     from ..study.reproduction import Study
@@ -124,17 +124,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
-def _workers(text: str) -> int:
-    """``--workers``: an integer ≥ 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {text!r}")
-    return value
-
-
 def add_reproduce(sub: argparse._SubParsersAction) -> None:
     """Add ``scara-pin reproduce`` to the subcommands ``sub``."""
     p = sub.add_parser("reproduce", help="run the paper's study and write its results")
@@ -142,7 +131,7 @@ def add_reproduce(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument(
         "--workers",
-        type=_workers,
+        type=integer_at_least(0),
         default=DEFAULT_WORKERS,
         metavar="N",
         help=f"worker processes for the runs, 0 for this process only (the same numbers) [{DEFAULT_WORKERS}]",

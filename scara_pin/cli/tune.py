@@ -7,17 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from ._common import path_argument
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer ≥ 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer ≥ 1 (a tuning budget), got {value}")
-    return value
+from ._common import integer_at_least, path_argument
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
@@ -51,8 +41,8 @@ def add_tune(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("tune", help="tune a law by CMA-ES on training plants (study/fair_tuning.py)")
     p.add_argument("name", nargs="?", default=None, help="a tunable law (scara-pin laws); or --all")
     p.add_argument("--all", action="store_true", help="every tunable law, one after the other")
-    p.add_argument("--trials", type=_positive_int, default=120, help="evaluations a law [120]")
-    p.add_argument("--plants", type=_positive_int, default=256, help="training plants [256]")
+    p.add_argument("--trials", type=integer_at_least(1, "a tuning budget"), default=120, help="evaluations a law [120]")
+    p.add_argument("--plants", type=integer_at_least(1, "training plants"), default=256, help="training plants [256]")
     p.add_argument("--seed", type=int, default=20261222, help="the training draws' and CMA-ES's seed")
     p.add_argument("--out", type=path_argument, default="tuning", help="directory of the JSON records [tuning]")
     p.add_argument("--quiet", action="store_true", help="no line a trial")
