@@ -31,6 +31,7 @@ the parameter and initial-state arrays to :meth:`AccelerationLaw.__init__`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
@@ -42,6 +43,7 @@ from ..exceptions import GainError, InvalidInputError
 from ..model.dynamics import rnea
 from ..model.robot import Robot, as_robot
 from .controller import CheckedCall, ReferencePoint, memoryless, nominal_robot
+from .gains import tuned
 from .laws import _jit
 from .registry import StateLaw
 
@@ -154,6 +156,25 @@ class AccelerationLaw(CheckedCall):
         return int(step.address)
 
 
+def factory(
+    cls: type[AccelerationLaw], name: str, discretisation: str | None = None, twin: str | None = None
+) -> Callable[..., AccelerationLaw]:
+    """The registry factory of catalogue name ``name``, a law of class ``cls``.
+
+    ``factory(nominal, *, dt, **overrides)`` builds ``cls`` with its tuned set under the
+    overrides (:func:`scara_pin.control.gains.tuned`: its own, or its implicit ``twin``'s) and,
+    for a law of several discretisations, ``discretisation`` unless an override names one.
+    """
+
+    def build(nominal: Robot, *, dt: float = 1e-3, **options: object) -> AccelerationLaw:
+        options = {**tuned(name, twin), **options}
+        if discretisation is not None:
+            options.setdefault("discretisation", discretisation)
+        return cls(nominal, dt=dt, **options)
+
+    return build
+
+
 def memoryless_linearisation(controller: AccelerationLaw, nominal: Robot) -> tuple[StateLaw, str]:
     """A law whose state is only its sliding variable: the map (q, q̇) → τ after a reset (smooth at s = 0)."""
     as_robot("nominal", nominal)
@@ -170,4 +191,11 @@ def no_linearisation(reason: str) -> object:
     return linearise
 
 
-__all__ = ["AccelerationLaw", "joint_gain", "memoryless_linearisation", "no_linearisation", "sampling_period"]
+__all__ = [
+    "AccelerationLaw",
+    "factory",
+    "joint_gain",
+    "memoryless_linearisation",
+    "no_linearisation",
+    "sampling_period",
+]

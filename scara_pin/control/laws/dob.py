@@ -26,10 +26,9 @@ from numpy.typing import ArrayLike
 
 from ...exceptions import GainError
 from ...model.robot import Robot
-from ..acceleration import AccelerationLaw, joint_gain, no_linearisation, sampling_period
+from ..acceleration import AccelerationLaw, factory, joint_gain, no_linearisation, sampling_period
 from ..computed_torque import default_gains
 from ..controller import nominal_robot
-from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 
@@ -102,8 +101,9 @@ LAW = Law(
 )
 
 
-def _dob(nominal: Robot, *, dt: float = 1e-3, **options: object) -> DisturbanceObserverController:
-    return DisturbanceObserverController(nominal, dt=dt, **{**tuned("DOB-CTC"), **options})
-
-
-register("DOB-CTC", _dob, law=LAW, summary="computed torque with a disturbance observer (the robust baseline)")
+register(
+    "DOB-CTC",
+    factory(DisturbanceObserverController, "DOB-CTC"),
+    law=LAW,
+    summary="computed torque with a disturbance observer (the robust baseline)",
+)

@@ -26,9 +26,8 @@ from numpy.typing import ArrayLike
 
 from ...exceptions import GainError
 from ...model.robot import Robot
-from ..acceleration import AccelerationLaw, joint_gain, no_linearisation, sampling_period
+from ..acceleration import AccelerationLaw, factory, joint_gain, no_linearisation, sampling_period
 from ..controller import nominal_robot
-from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .setvalued import sign
@@ -95,8 +94,4 @@ LAW = Law(
 )
 
 
-def _gao(nominal: Robot, *, dt: float = 1e-3, **options: object) -> GaoReachingController:
-    return GaoReachingController(nominal, dt=dt, **{**tuned("GAO"), **options})
-
-
-register("GAO", _gao, law=LAW, summary="Gao's discrete-time reaching law")
+register("GAO", factory(GaoReachingController, "GAO"), law=LAW, summary="Gao's discrete-time reaching law")

@@ -29,9 +29,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ...model.robot import Robot
-from ..acceleration import AccelerationLaw, joint_gain, no_linearisation
+from ..acceleration import AccelerationLaw, factory, joint_gain, no_linearisation
 from ..controller import nominal_robot
-from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .setvalued import selection, sign
@@ -105,23 +104,15 @@ LAW = Law(
 )
 
 
-def _factory(name: str, discretisation: str, twin: str | None = None) -> object:
-    """The factory of catalogue name ``name``: the tuned set (its own, or its implicit twin's) under the overrides."""
-
-    def build(nominal: Robot, *, dt: float = 1e-3, **options: object) -> IntegralSlidingController:
-        options = {**tuned(name, twin), **options}
-        options.setdefault("discretisation", discretisation)
-        return IntegralSlidingController(nominal, dt=dt, **options)
-
-    return build
-
-
 register(
     "ISMC",
-    _factory("ISMC", "explicit", "ISMC-implicit"),
+    factory(IntegralSlidingController, "ISMC", "explicit", "ISMC-implicit"),
     law=LAW,
     summary="integral sliding mode, sign(s) sampled (Utkin & Shi)",
 )
 register(
-    "ISMC-implicit", _factory("ISMC-implicit", "implicit"), law=LAW, summary="integral sliding mode, implicit switching"
+    "ISMC-implicit",
+    factory(IntegralSlidingController, "ISMC-implicit", "implicit"),
+    law=LAW,
+    summary="integral sliding mode, implicit switching",
 )

@@ -29,9 +29,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ...model.robot import Robot
-from ..acceleration import AccelerationLaw, joint_gain, no_linearisation
+from ..acceleration import AccelerationLaw, factory, joint_gain, no_linearisation
 from ..controller import exponent, nominal_robot
-from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .nftsm import sig
@@ -106,8 +105,9 @@ LAW = Law(
 )
 
 
-def _itsm_i(nominal: Robot, *, dt: float = 1e-3, **options: object) -> IntegralTerminalController:
-    return IntegralTerminalController(nominal, dt=dt, **{**tuned("ITSM-I"), **options})
-
-
-register("ITSM-I", _itsm_i, law=LAW, summary="integral terminal sliding surface, implicit switching (chatter-free)")
+register(
+    "ITSM-I",
+    factory(IntegralTerminalController, "ITSM-I"),
+    law=LAW,
+    summary="integral terminal sliding surface, implicit switching (chatter-free)",
+)

@@ -37,9 +37,8 @@ from numpy.typing import ArrayLike
 
 from ...exceptions import GainError
 from ...model.robot import Robot
-from ..acceleration import AccelerationLaw, joint_gain, no_linearisation
+from ..acceleration import AccelerationLaw, factory, joint_gain, no_linearisation
 from ..controller import exponent, nominal_robot
-from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .setvalued import sign
@@ -163,26 +162,15 @@ LAW = Law(
 )
 
 
-def _factory(name: str, discretisation: str, twin: str | None = None) -> object:
-    """The factory of catalogue name ``name``: the tuned set (its own, or its implicit twin's) under the overrides."""
-
-    def build(nominal: Robot, *, dt: float = 1e-3, **options: object) -> NonsingularFastTerminalController:
-        options = {**tuned(name, twin), **options}
-        options.setdefault("discretisation", discretisation)
-        return NonsingularFastTerminalController(nominal, dt=dt, **options)
-
-    return build
-
-
 register(
     "NFTSM",
-    _factory("NFTSM", "explicit", "NFTSM-implicit"),
+    factory(NonsingularFastTerminalController, "NFTSM", "explicit", "NFTSM-implicit"),
     law=LAW,
     summary="nonsingular fast TSM, sign(s) sampled (Yang & Yang)",
 )
 register(
     "NFTSM-implicit",
-    _factory("NFTSM-implicit", "implicit"),
+    factory(NonsingularFastTerminalController, "NFTSM-implicit", "implicit"),
     law=LAW,
     summary="nonsingular fast TSM, implicit switching",
 )

@@ -27,9 +27,8 @@ from numpy.typing import ArrayLike
 
 from ...exceptions import InvalidInputError
 from ...model.robot import Robot
-from ..acceleration import AccelerationLaw, joint_gain, memoryless_linearisation, no_linearisation
+from ..acceleration import AccelerationLaw, factory, joint_gain, memoryless_linearisation, no_linearisation
 from ..controller import nominal_robot
-from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .setvalued import landing, saturation, selection, sign
@@ -119,32 +118,21 @@ def _linearise(controller: SlidingModeController, nominal: Robot) -> tuple:
 LAW = Law(family="SMC", controller_type=SlidingModeController, batch="acceleration", linearise=_linearise)
 
 
-def _factory(name: str, discretisation: str, twin: str | None = None) -> object:
-    """The factory of catalogue name ``name``: the tuned set (its own, or its implicit twin's) under the overrides."""
-
-    def build(nominal: Robot, *, dt: float = 1e-3, **options: object) -> SlidingModeController:
-        options = {**tuned(name, twin), **options}
-        options.setdefault("discretisation", discretisation)
-        return SlidingModeController(nominal, dt=dt, **options)
-
-    return build
-
-
 register(
     "SMC",
-    _factory("SMC", "explicit", "SMC-implicit"),
+    factory(SlidingModeController, "SMC", "explicit", "SMC-implicit"),
     law=LAW,
     summary="sliding mode control, sign(s) sampled (Slotine)",
 )
 register(
     "SMC-implicit",
-    _factory("SMC-implicit", "implicit"),
+    factory(SlidingModeController, "SMC-implicit", "implicit"),
     law=LAW,
     summary="sliding mode control, implicit switching (Acary, Brogliato)",
 )
 register(
     "SMC-BL",
-    _factory("SMC-BL", "boundary-layer"),
+    factory(SlidingModeController, "SMC-BL", "boundary-layer"),
     law=LAW,
     summary="sliding mode control with a boundary layer (Slotine)",
 )

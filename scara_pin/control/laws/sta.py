@@ -47,9 +47,8 @@ from numpy.typing import ArrayLike
 
 from ...exceptions import GainError
 from ...model.robot import Robot
-from ..acceleration import AccelerationLaw, joint_gain, no_linearisation
+from ..acceleration import AccelerationLaw, factory, joint_gain, no_linearisation
 from ..controller import nominal_robot, nonnegative
-from ..gains import tuned
 from ..registry import Law, register
 from ._jit import small
 from .setvalued import selection, sign
@@ -170,23 +169,15 @@ LAW = Law(
 )
 
 
-def _factory(name: str, discretisation: str, twin: str | None = None) -> object:
-    """The factory of catalogue name ``name``: the tuned set (its own, or its implicit twin's) under the overrides."""
-
-    def build(nominal: Robot, *, dt: float = 1e-3, **options: object) -> SuperTwistingController:
-        options = {**tuned(name, twin), **options}
-        options.setdefault("discretisation", discretisation)
-        return SuperTwistingController(nominal, dt=dt, **options)
-
-    return build
-
-
 register(
-    "STA", _factory("STA", "explicit", "STA-implicit"), law=LAW, summary="super-twisting algorithm, explicit (Levant)"
+    "STA",
+    factory(SuperTwistingController, "STA", "explicit", "STA-implicit"),
+    law=LAW,
+    summary="super-twisting algorithm, explicit (Levant)",
 )
 register(
     "STA-implicit",
-    _factory("STA-implicit", "implicit"),
+    factory(SuperTwistingController, "STA-implicit", "implicit"),
     law=LAW,
     summary="super-twisting, implicit (Brogliato–Polyakov–Efimov)",
 )
