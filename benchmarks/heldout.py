@@ -29,6 +29,7 @@ import numpy as np
 
 import scara_pin as sp
 from scara_pin.control import build, catalogue
+from scara_pin.control.gains import TUNED
 from scara_pin.control.paths import Circle, Polyline
 from scara_pin.control.references import JointReference, TabulatedReference
 from scara_pin.exceptions import ScaraPinError
@@ -42,8 +43,6 @@ WINDOW = (0.5, 3.0)
 
 def tuned(name: str) -> dict[str, object]:
     """The law's tuned overrides (control.gains.TUNED), or none."""
-    from scara_pin.control.gains import TUNED  # noqa: PLC0415  (a benchmark: read when run)
-
     entry = TUNED.get(name)
     return {} if entry is None else dict(entry["overrides"])
 

@@ -31,6 +31,7 @@ import numpy as np
 
 import scara_pin as sp
 import scara_pin.study  # noqa: F401  (registers TSM-printed)
+from scara_pin._io import write_with
 from scara_pin.control import build, catalogue
 from scara_pin.exceptions import InvalidInputError, ScaraPinError
 from scara_pin.model.parameters import Payload
@@ -102,8 +103,6 @@ def figure(path: str, traces: dict[str, dict[str, object]]) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
-
-    from scara_pin._io import write_with  # noqa: PLC0415
 
     groups = (("CTC", "CTC-I", "DOB-CTC", "TSM", "ITSM", "ITSM-tuned", "ATSM"),
               ("ITSM-I", "SMC", "SMC-implicit", "SMC-BL", "GAO"),

@@ -238,7 +238,7 @@ class BatchedAccelerationLaw:
 
     def reset(self, batch: int) -> None:
         """The initial state for ``batch`` plants, (B, ns, 4)."""
-        self._state = np.ascontiguousarray(np.broadcast_to(self.state0, (batch, *self.state0.shape)).copy())
+        self._state = np.broadcast_to(self.state0, (batch, *self.state0.shape)).copy()  # C order, writable
         self.sliding_variable = np.zeros((4, batch)) if self.sliding else None
 
     def torque(self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray) -> np.ndarray:
