@@ -152,6 +152,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         pass
     finally:
+        # Both death notices can come: the parent's pipe at end of file stops the loop, then the
+        # kernel's SIGUSR1 would raise SystemExit inside the cleanup and leave the directory behind
+        signal.signal(signal.SIGUSR1, signal.SIG_IGN)
         _remove_workdir()
     return 0
 
